@@ -1,0 +1,266 @@
+"""The exact characteristic function: Newton polishing and root counting.
+
+For the representation of :mod:`delaystab.dde`,
+
+.. math::
+
+    \\Delta(\\lambda) = -\\lambda^2 + c_1\\lambda + c_0
+        - \\sum_k (P_k + D_k\\lambda + A_k\\lambda^2)\\,e^{-\\lambda\\tau_k}.
+
+The roots of :math:`\\Delta` are the exact characteristic roots of the DDE; the
+Galerkin eigenvalues approximate them. This module refines Galerkin eigenvalues by
+Newton's method on :math:`\\Delta` and counts the roots to the right of a vertical
+line with the argument principle, which needs no Galerkin matrix at all.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .dde import LinearDDE
+
+__all__ = [
+    "PolishResult",
+    "characteristic",
+    "characteristic_derivative",
+    "count_roots_right_of",
+    "newton_polish",
+]
+
+
+def _expanded(dde: LinearDDE, extra: int):
+    """Coefficients with ``extra`` singleton axes after the batch axes."""
+    nb = len(dde.shape)
+
+    def ex(a: np.ndarray, trailing: int) -> np.ndarray:
+        s = a.shape
+        return a.reshape(s[:nb] + (1,) * extra + s[nb : nb + trailing])
+
+    return ex(dde.c0, 0), ex(dde.c1, 0), ex(dde.P, 1), ex(dde.D, 1), ex(dde.A, 1)
+
+
+def _extra_axes(dde: LinearDDE, lam: np.ndarray) -> int:
+    """How many evaluation axes ``lam`` has after the batch axes."""
+    return max(lam.ndim - len(dde.shape), 0)
+
+
+def characteristic(dde: LinearDDE, lam) -> np.ndarray:
+    """:math:`\\Delta(\\lambda)` for ``lam`` of shape ``dde.shape + T`` (any T)."""
+    lam = np.asarray(lam, dtype=complex)
+    c0, c1, P, D, A = _expanded(dde, _extra_axes(dde, lam))
+    taus = np.asarray(dde.delays)
+    lk = lam[..., None]
+    delayed = np.sum((P + (D + A * lk) * lk) * np.exp(-lk * taus), axis=-1)
+    return -(lam**2) + c1 * lam + c0 - delayed
+
+
+def characteristic_derivative(dde: LinearDDE, lam) -> np.ndarray:
+    """:math:`\\Delta'(\\lambda)` for ``lam`` of shape ``dde.shape + T``."""
+    lam = np.asarray(lam, dtype=complex)
+    c0, c1, P, D, A = _expanded(dde, _extra_axes(dde, lam))
+    taus = np.asarray(dde.delays)
+    lk = lam[..., None]
+    poly = P + (D + A * lk) * lk
+    dpoly = D + 2.0 * A * lk
+    delayed = np.sum((dpoly - taus * poly) * np.exp(-lk * taus), axis=-1)
+    return -2.0 * lam + c1 - delayed
+
+
+def _scale(dde: LinearDDE, lam: np.ndarray) -> np.ndarray:
+    """A natural size of the terms of Δ at λ, for relative residuals."""
+    c0, c1, P, D, A = _expanded(dde, _extra_axes(dde, lam))
+    m = np.abs(lam)
+    taus = np.asarray(dde.delays)
+    dec = np.exp(-lam.real[..., None] * taus)
+    terms = np.sum(
+        (np.abs(P) + (np.abs(D) + np.abs(A) * m[..., None]) * m[..., None]) * dec,
+        axis=-1,
+    )
+    return m**2 + np.abs(c1) * m + np.abs(c0) + terms
+
+
+@dataclass(frozen=True, eq=False)
+class PolishResult:
+    """Newton-polished roots of :math:`\\Delta`.
+
+    Attributes
+    ----------
+    root : complex ndarray
+        The polished roots (same shape as the starting values).
+    residual : float ndarray
+        :math:`|\\Delta(\\lambda)|` at the polished roots.
+    converged : bool ndarray
+        Newton's step fell below the tolerance within ``maxiter`` iterations.
+    iterations : int
+        Iterations used (the largest over the batch).
+    """
+
+    root: np.ndarray
+    residual: np.ndarray
+    converged: np.ndarray
+    iterations: int
+
+
+def newton_polish(
+    dde: LinearDDE, lam0, *, tol: float = 1e-13, maxiter: int = 60
+) -> PolishResult:
+    """Refine approximate roots by Newton's method on :math:`\\Delta`, vectorized.
+
+    Parameters
+    ----------
+    dde : LinearDDE
+        Batch of equations.
+    lam0 : array_like, complex
+        Starting values, shape ``dde.shape + T``: several starts per equation allowed.
+    tol : float
+        Relative step size :math:`|\\delta| \\le tol\\,(1 + |\\lambda|)` that counts as
+        converged.
+    maxiter : int
+        Iteration limit.
+    """
+    lam = np.array(lam0, dtype=complex)
+    active = np.ones(lam.shape, dtype=bool)
+    failed = np.zeros(lam.shape, dtype=bool)
+    it = 0
+    for it in range(1, maxiter + 1):
+        f = characteristic(dde, lam)
+        fp = characteristic_derivative(dde, lam)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            step = f / fp
+            # Damp huge steps (a start far from any root) to keep iterates finite.
+            size = np.abs(step)
+            limit = 10.0 * (1.0 + np.abs(lam))
+            step = np.where(size > limit, step * (limit / size), step)
+        failed |= active & ~np.isfinite(step)
+        active &= ~failed
+        step = np.where(active, step, 0.0)
+        lam = lam - step
+        small = np.abs(step) <= tol * (1.0 + np.abs(lam))
+        active &= ~small
+        if not active.any():
+            break
+    res = np.abs(characteristic(dde, lam))
+    converged = ~active & ~failed & np.isfinite(lam) & (res <= 1e-8 * _scale(dde, lam))
+    return PolishResult(lam, res, converged, it)
+
+
+def _semicircle_radius(dde: LinearDDE, sigma: float) -> np.ndarray:
+    """Radius R such that on the arc :math:`|\\lambda - \\sigma| = R`,
+    Re λ ≥ σ, Δ is dominated by :math:`-\\lambda^2(1 + \\sum A_k e^{-\\lambda\\tau_k})`.
+
+    Requires :math:`a = \\sum |A_k| e^{-\\sigma\\tau_k} < 1`. With
+    :math:`|\\lambda| \\le R + |\\sigma|` the remainder is bounded by
+    :math:`b_0 + b_1 |\\lambda|`; R solves :math:`(1-a)R^2/2 = b_0 + b_1(R + |\\sigma|)`
+    so that the bracket stays within the disc :math:`|z - 1| \\le (1 + a)/2 < 1`.
+    """
+    taus = np.asarray(dde.delays)
+    dec = np.exp(-sigma * taus)
+    a = np.sum(np.abs(dde.A) * dec, axis=-1)
+    b0 = np.abs(dde.c0) + np.sum(np.abs(dde.P) * dec, axis=-1)
+    b1 = np.abs(dde.c1) + np.sum(np.abs(dde.D) * dec, axis=-1)
+    s = abs(sigma)
+    q = (1.0 - a) / 2.0
+    # |lambda| lies in [R - s, R + s] on the arc; with u = R - s the remainder bound
+    # (b0 + b1 (u + 2 s)) / u^2 must not exceed q.
+    with np.errstate(divide="ignore", invalid="ignore"):
+        u = (b1 + np.sqrt(b1**2 + 4.0 * q * (b0 + 2.0 * b1 * s))) / (2.0 * q)
+    return np.where(a < 1, s + 1.1 * u + 1.0, np.nan), a
+
+
+def count_roots_right_of(
+    dde: LinearDDE, sigma: float = 0.0, *, max_step: float = 0.05, max_refine: int = 40
+) -> np.ndarray:
+    """Number of roots of :math:`\\Delta` with real part greater than ``sigma``.
+
+    The argument principle on the boundary of the half-disc
+    :math:`\\{\\mathrm{Re}\\,\\lambda > \\sigma, |\\lambda - \\sigma| < R\\}`: on the arc
+    :math:`\\Delta = -\\lambda^2 (1 + \\sum_k A_k e^{-\\lambda\\tau_k} + \\rho)` with
+    :math:`|\\ldots - 1| < 1`, so the arc contributes :math:`2\\pi` plus the principal
+    argument change of the bracket; the vertical segment is sampled with adaptive
+    refinement until every phase increment is below π/4, and conjugate symmetry
+    halves it:
+
+    .. math::
+
+        n = 1 + \\frac{1}{\\pi}\\Bigl[\\arg b(\\sigma + iR)
+            - \\Delta_{\\omega\\in[0,R]}\\arg\\Delta(\\sigma + i\\omega)\\Bigr].
+
+    Parameters
+    ----------
+    dde : LinearDDE
+        Batch of equations.
+    sigma : float
+        The vertical line Re λ = σ.
+    max_step : float
+        Largest sampling step in units of :math:`1/\\tau_{max}` (phase of the delay
+        terms changes at most by this between samples).
+    max_refine : int
+        Bisection depth for intervals with a large phase increment.
+
+    Returns
+    -------
+    ndarray of int
+        The count per equation; ``-1`` where it cannot be determined: a root on the
+        line, or a neutral equation whose essential spectrum reaches the line
+        (:math:`\\sum_k |A_k| e^{-\\sigma\\tau_k} \\ge 1`: infinitely many roots).
+    """
+    flat = dde.ravel()
+    R, a = _semicircle_radius(flat, sigma)
+    out = np.full(flat.size, -1, dtype=int)
+    ok = np.isfinite(R)
+    taus = np.asarray(dde.delays)
+    for i in np.flatnonzero(ok):
+        out[i] = _count_one(flat[i], sigma, float(R[i]), taus, max_step, max_refine)
+    return out.reshape(dde.shape)
+
+
+def _count_one(
+    one: LinearDDE,
+    sigma: float,
+    R: float,
+    taus: np.ndarray,
+    max_step: float,
+    max_refine: int,
+) -> int:
+    tmax = float(taus.max())
+    n = int(np.ceil(R * tmax / max_step)) + 64
+    w = np.linspace(0.0, R, n + 1)
+    f = characteristic(one, sigma + 1j * w)
+    scale = _scale(one, sigma + 1j * w)
+    if np.any(np.abs(f) <= 1e-12 * scale):
+        return -1
+    dphi = np.angle(f[1:] / f[:-1])
+    bad = np.flatnonzero(np.abs(dphi) > np.pi / 4)
+    total = float(np.sum(np.delete(dphi, bad)))
+    for j in bad:
+        total += _refined_increment(
+            one, sigma, w[j], w[j + 1], f[j], f[j + 1], max_refine
+        )
+        if not np.isfinite(total):
+            return -1
+    lam_end = sigma + 1j * R
+    bracket = characteristic(one, lam_end) / -(lam_end**2)
+    theta = np.angle(lam_end)
+    value = (2.0 * theta + np.angle(bracket) - total) / np.pi
+    count = round(value)
+    if abs(value - count) > 1e-3:
+        return -1
+    return int(count)
+
+
+def _refined_increment(one, sigma, w0, w1, f0, f1, depth) -> float:
+    """Phase increment of Δ(σ+iω) over [w0, w1], bisecting until it is small."""
+    d = np.angle(f1 / f0)
+    if abs(d) <= np.pi / 4:
+        return float(d)
+    if depth == 0:
+        return float("nan")
+    wm = 0.5 * (w0 + w1)
+    fm = complex(characteristic(one, np.asarray(sigma + 1j * wm)))
+    if abs(fm) <= 1e-14 * float(_scale(one, np.asarray(sigma + 1j * wm))):
+        return float("nan")
+    return _refined_increment(
+        one, sigma, w0, wm, f0, fm, depth - 1
+    ) + _refined_increment(one, sigma, wm, w1, fm, f1, depth - 1)
