@@ -59,7 +59,7 @@ def characteristic(dde: LinearDDE, lam) -> np.ndarray:
 def characteristic_derivative(dde: LinearDDE, lam) -> np.ndarray:
     """:math:`\\Delta'(\\lambda)` for ``lam`` of shape ``dde.shape + T``."""
     lam = np.asarray(lam, dtype=complex)
-    c0, c1, P, D, A = _expanded(dde, _extra_axes(dde, lam))
+    _, c1, P, D, A = _expanded(dde, _extra_axes(dde, lam))
     taus = np.asarray(dde.delays)
     lk = lam[..., None]
     poly = P + (D + A * lk) * lk
@@ -123,8 +123,8 @@ def newton_polish(
     lam = np.array(lam0, dtype=complex)
     active = np.ones(lam.shape, dtype=bool)
     failed = np.zeros(lam.shape, dtype=bool)
-    it = 0
-    for it in range(1, maxiter + 1):
+    iterations = 0
+    for iterations in range(1, maxiter + 1):  # noqa: B007 - reported afterwards
         f = characteristic(dde, lam)
         fp = characteristic_derivative(dde, lam)
         with np.errstate(divide="ignore", invalid="ignore"):
@@ -143,7 +143,7 @@ def newton_polish(
             break
     res = np.abs(characteristic(dde, lam))
     converged = ~active & ~failed & np.isfinite(lam) & (res <= 1e-8 * _scale(dde, lam))
-    return PolishResult(lam, res, converged, it)
+    return PolishResult(lam, res, converged, iterations)
 
 
 def _semicircle_radius(dde: LinearDDE, sigma: float) -> np.ndarray:
@@ -175,7 +175,8 @@ def count_roots_right_of(
     """Number of roots of :math:`\\Delta` with real part greater than ``sigma``.
 
     The argument principle on the boundary of the half-disc
-    :math:`\\{\\mathrm{Re}\\,\\lambda > \\sigma, |\\lambda - \\sigma| < R\\}`: on the arc
+    :math:`\\{\\mathrm{Re}\\,\\lambda > \\sigma, |\\lambda - \\sigma| < R\\}`:
+    on the arc
     :math:`\\Delta = -\\lambda^2 (1 + \\sum_k A_k e^{-\\lambda\\tau_k} + \\rho)` with
     :math:`|\\ldots - 1| < 1`, so the arc contributes :math:`2\\pi` plus the principal
     argument change of the bracket; the vertical segment is sampled with adaptive
@@ -207,7 +208,7 @@ def count_roots_right_of(
         (:math:`\\sum_k |A_k| e^{-\\sigma\\tau_k} \\ge 1`: infinitely many roots).
     """
     flat = dde.ravel()
-    R, a = _semicircle_radius(flat, sigma)
+    R, _ = _semicircle_radius(flat, sigma)
     out = np.full(flat.size, -1, dtype=int)
     ok = np.isfinite(R)
     taus = np.asarray(dde.delays)

@@ -85,7 +85,7 @@ def exoskeleton_chart(
                 dims,
                 res.flagged.astype(np.int8),
                 {
-                    "long_name": "rightmost Galerkin eigenvalue spurious (1) or not (0)",
+                    "long_name": "rightmost Galerkin eigenvalue spurious (1) or not",
                     "units": "1",
                 },
             ),

@@ -5,8 +5,8 @@ Every model of the project is an instance of
 .. math::
 
     \\ddot\\theta(t) = c_0\\,\\theta(t) + c_1\\,\\dot\\theta(t)
-        - \\sum_{k=1}^{K} \\bigl[P_k\\,\\theta(t-\\tau_k) + D_k\\,\\dot\\theta(t-\\tau_k)
-        + A_k\\,\\ddot\\theta(t-\\tau_k)\\bigr],
+        - \\sum_{k=1}^{K} \\bigl[P_k\\,\\theta(t-\\tau_k)
+        + D_k\\,\\dot\\theta(t-\\tau_k) + A_k\\,\\ddot\\theta(t-\\tau_k)\\bigr],
 
 with distinct positive delays :math:`\\tau_k`. Any :math:`A_k \\ne 0` makes the
 equation neutral. The Galerkin projection (:mod:`delaystab.galerkin`), the exact

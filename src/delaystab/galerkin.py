@@ -166,7 +166,7 @@ def _operator(delays: tuple[float, ...], modes: int) -> GalerkinOperator:
 
 
 def galerkin_operator(delays, modes: int = DEFAULT_MODES) -> GalerkinOperator:
-    """The (cached) parameter-independent Galerkin parts for ``delays`` and ``modes``."""
+    """The cached parameter-independent Galerkin parts for ``delays``, ``modes``."""
     modes = _check_modes(modes)
     return _operator(tuple(float(t) for t in delays), modes)
 
