@@ -27,6 +27,7 @@ __all__ = [
     "characteristic_derivative",
     "count_roots_right_of",
     "newton_polish",
+    "newton_polish_flat",
 ]
 
 
@@ -103,6 +104,18 @@ class PolishResult:
     iterations: int
 
 
+def _newton_step(dde: LinearDDE, lam: np.ndarray) -> np.ndarray:
+    """The (damped) Newton step :math:`\\Delta/\\Delta'` at ``lam``."""
+    f = characteristic(dde, lam)
+    fp = characteristic_derivative(dde, lam)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        step = f / fp
+        # Damp huge steps (a start far from any root) to keep iterates finite.
+        size = np.abs(step)
+        limit = 10.0 * (1.0 + np.abs(lam))
+        return np.where(size > limit, step * (limit / size), step)
+
+
 def newton_polish(
     dde: LinearDDE, lam0, *, tol: float = 1e-13, maxiter: int = 60
 ) -> PolishResult:
@@ -125,14 +138,7 @@ def newton_polish(
     failed = np.zeros(lam.shape, dtype=bool)
     iterations = 0
     for iterations in range(1, maxiter + 1):  # noqa: B007 - reported afterwards
-        f = characteristic(dde, lam)
-        fp = characteristic_derivative(dde, lam)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            step = f / fp
-            # Damp huge steps (a start far from any root) to keep iterates finite.
-            size = np.abs(step)
-            limit = 10.0 * (1.0 + np.abs(lam))
-            step = np.where(size > limit, step * (limit / size), step)
+        step = _newton_step(dde, lam)
         failed |= active & ~np.isfinite(step)
         active &= ~failed
         step = np.where(active, step, 0.0)
@@ -265,3 +271,43 @@ def _refined_increment(one, sigma, w0, w1, f0, f1, depth) -> float:
     return _refined_increment(
         one, sigma, w0, wm, f0, fm, depth - 1
     ) + _refined_increment(one, sigma, wm, w1, fm, f1, depth - 1)
+
+
+def newton_polish_flat(
+    dde: LinearDDE, lam0, *, tol: float = 1e-13, maxiter: int = 60
+) -> PolishResult:
+    """:func:`newton_polish` for one start per equation, iterating only the active.
+
+    ``dde`` has a 1-D batch and ``lam0`` its shape. Element by element this is the
+    same iteration, stopping rule and convergence test as :func:`newton_polish`
+    (same results), but converged or failed starts leave the working set, so the
+    cost follows the number of iterations each start needs, not the slowest one's.
+    """
+    lam = np.array(lam0, dtype=complex)
+    if dde.shape != lam.shape or lam.ndim != 1:
+        raise ValueError(
+            f"need a 1-D batch and one start per equation, got {dde.shape} and "
+            f"{lam.shape}"
+        )
+    failed = np.zeros(lam.shape, dtype=bool)
+    idx = np.arange(lam.size)
+    sub, cur = dde, lam.copy()
+    iterations = 0
+    for iterations in range(1, maxiter + 1):  # noqa: B007 - reported afterwards
+        if idx.size == 0:
+            break
+        step = _newton_step(sub, cur)
+        bad = ~np.isfinite(step)
+        failed[idx[bad]] = True
+        cur = cur - np.where(bad, 0.0, step)
+        lam[idx] = cur
+        keep = ~bad & ~(np.abs(step) <= tol * (1.0 + np.abs(cur)))
+        if not keep.all():
+            idx, cur, sub = idx[keep], cur[keep], sub[keep]
+        if idx.size == 0:
+            break
+    active = np.zeros(lam.shape, dtype=bool)
+    active[idx] = True
+    res = np.abs(characteristic(dde, lam))
+    converged = ~active & ~failed & np.isfinite(lam) & (res <= 1e-8 * _scale(dde, lam))
+    return PolishResult(lam, res, converged, iterations)
