@@ -25,10 +25,19 @@ from .characteristic import newton_polish
 from .dde import LinearDDE
 from .galerkin import DEFAULT_MODES, galerkin_operator
 
-__all__ = ["RightmostResult", "galerkin_eigenvalues", "rightmost", "rightmost_loop"]
+__all__ = [
+    "METHODS",
+    "RightmostResult",
+    "galerkin_eigenvalues",
+    "rightmost",
+    "rightmost_loop",
+]
 
 #: Equations per stacked eigenvalue call; bounds memory to a few tens of MB.
 CHUNK = 2048
+
+#: Values of the ``method`` keyword of :func:`rightmost`.
+METHODS = ("fast", "eig")
 
 
 def galerkin_eigenvalues(dde: LinearDDE, modes: int = DEFAULT_MODES) -> np.ndarray:
@@ -122,6 +131,7 @@ def rightmost(
     polish: bool = True,
     candidates: int = 4,
     rtol: float = 1e-2,
+    method: str = "fast",
 ) -> RightmostResult:
     """Rightmost characteristic roots of every equation of a batch.
 
@@ -141,7 +151,23 @@ def rightmost(
     rtol : float
         A polished root farther than ``rtol * (1 + |λ_G|)`` from its Galerkin start
         ``λ_G`` counts as a different root (the start was spurious).
+    method : {"fast", "eig"}
+        How the Galerkin eigenvalues are computed. ``"eig"`` is the reference: one
+        stacked :func:`numpy.linalg.eigvals` on the full :math:`2N \\times 2N`
+        matrices :math:`L`. ``"fast"`` (default) gets the same eigenvalues from the
+        :math:`(N+1) \\times (N+1)` matrices of :mod:`delaystab.fastroots` plus the
+        :math:`N-1` eigenvalues every :math:`L` of the same delays shares, and
+        polishes only the candidates that can still be chosen; the result has the
+        same semantics (same root, ``flagged``, residual).
     """
+    if method not in METHODS:
+        raise ValueError(f"method must be one of {METHODS}, got {method!r}")
+    if method == "fast":
+        from .fastroots import rightmost_fast
+
+        return rightmost_fast(
+            dde, modes, k=k, polish=polish, candidates=candidates, rtol=rtol
+        )
     if k < 1:
         raise ValueError(f"k must be >= 1, got {k!r}")
     ncand = max(k, candidates) if polish else k
