@@ -3,14 +3,25 @@
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 
 import numpy as np
+from threadpoolctl import threadpool_limits
 
 from .galerkin import DEFAULT_MODES
 from .models import assisted_model
-from .stability import rightmost, rightmost_loop
+from .stability import galerkin_eigenvalues, rightmost, rightmost_loop
 
 __all__ = ["benchmark_chart"]
+
+
+def _best_time(func: Callable[[], object], repeat: int) -> tuple[float, object]:
+    best, out = np.inf, None
+    for _ in range(max(1, repeat)):
+        t0 = time.perf_counter()
+        out = func()
+        best = min(best, time.perf_counter() - t0)
+    return best, out
 
 
 def benchmark_chart(
@@ -19,46 +30,84 @@ def benchmark_chart(
     loop_points: int = 3000,
     kpe_max: float = 1500.0,
     kde_max: float = 300.0,
+    *,
+    threads: int | None = 1,
+    repeat: int = 1,
 ) -> dict[str, float]:
     """Points per second of the rightmost root on an ``n × n`` exoskeleton-gain chart.
 
     The chart is P0 (K̄pb = 2.13, K̄db = 0.69), τ_b = 0.2 s, τ_e = 0.1 s over
-    K_pe ∈ [0, kpe_max], K_de ∈ [0, kde_max]. Times (a) the plain per-point loop
-    (:func:`~delaystab.stability.rightmost_loop`) on ``loop_points`` points of the
-    grid and (b) the vectorized path (stacked eigenvalues, no polish) and (c) the
-    vectorized path with Newton polishing on the whole grid; reports the worst
-    difference between loop and vectorized values and the worst distance of the
-    Galerkin rightmost root from its polished value.
+    K_pe ∈ [0, kpe_max], K_de ∈ [0, kde_max] (what the ``chart`` command computes).
+    Timed in one run, each on the whole grid unless said otherwise:
+
+    * ``reference``: :func:`~delaystab.stability.rightmost` with ``method="eig"``
+      (stacked eigenvalues of the full :math:`2N \\times 2N` matrices, then Newton
+      polish of 4 candidates);
+    * ``reference_eigvals_only``: the stacked :func:`numpy.linalg.eigvals` of the
+      full matrices alone (no polish, no selection): a lower bound of any path
+      built on them;
+    * ``fast``: ``method="fast"`` (:mod:`delaystab.fastroots`), polish included;
+    * ``loop``: the plain per-point loop of
+      :func:`~delaystab.stability.rightmost_loop` on ``loop_points`` points of the
+      grid (0 skips it).
+
+    Errors are of the fast path against the reference: the largest difference of
+    the spectral abscissae, the number of points whose root (up to conjugation) or
+    ``flagged`` differs, and the largest residual :math:`|\\Delta|` at the fast
+    path's roots.
+
+    Parameters
+    ----------
+    threads : int or None
+        BLAS/OpenMP threads during the timings (threadpoolctl); ``None`` leaves
+        them as they are.
+    repeat : int
+        Each timing is the best of ``repeat`` runs.
     """
     kpe, kde = np.meshgrid(
         np.linspace(0, kpe_max, n), np.linspace(0, kde_max, n), indexing="ij"
     )
     dde = assisted_model(2.13, 0.69, 0.2, kpe, kde, 0.1).ravel()
     rng = np.random.default_rng(0)
-    idx = np.sort(rng.choice(dde.size, size=min(loop_points, dde.size), replace=False))
-    sample = dde[idx]
-    t0 = time.perf_counter()
-    loop = rightmost_loop(sample, modes)
-    t_loop = time.perf_counter() - t0
-    t0 = time.perf_counter()
-    vec = rightmost(dde, modes, polish=False)
-    t_vec = time.perf_counter() - t0
-    t0 = time.perf_counter()
-    pol = rightmost(dde, modes)
-    t_pol = time.perf_counter() - t0
-    ok = ~pol.flagged
-    return {
-        "grid_points": int(dde.size),
-        "modes": int(modes),
-        "loop_points_per_s": round(sample.size / t_loop, 1),
-        "vectorized_points_per_s": round(dde.size / t_vec, 1),
-        "vectorized_polished_points_per_s": round(dde.size / t_pol, 1),
-        "speedup_vectorized_over_loop": round(
-            (dde.size / t_vec) / (sample.size / t_loop), 2
-        ),
-        "max_abs_loop_minus_vectorized": float(np.max(np.abs(loop - vec.root[idx]))),
-        "max_abs_galerkin_minus_polished": float(
-            np.max(np.abs(vec.root[ok] - pol.root[ok]))
-        ),
-        "flagged_points": int(pol.flagged.sum()),
-    }
+    npts = dde.size
+    with threadpool_limits(limits=threads):
+        # warm the operator caches so that both paths are timed on equal terms
+        rightmost(dde[:8], modes, method="eig")
+        rightmost(dde[:8], modes, method="fast")
+        t_ref, ref = _best_time(lambda: rightmost(dde, modes, method="eig"), repeat)
+        t_eig, _ = _best_time(lambda: galerkin_eigenvalues(dde, modes), repeat)
+        t_fast, fast = _best_time(lambda: rightmost(dde, modes, method="fast"), repeat)
+        out: dict[str, float] = {
+            "grid_points": int(npts),
+            "modes": int(modes),
+            "threads": -1 if threads is None else int(threads),
+            "reference_points_per_s": round(npts / t_ref, 1),
+            "reference_eigvals_only_points_per_s": round(npts / t_eig, 1),
+            "fast_points_per_s": round(npts / t_fast, 1),
+            "speedup_fast_over_reference": round(t_ref / t_fast, 2),
+            "speedup_fast_over_eigvals_only": round(t_eig / t_fast, 2),
+        }
+        if loop_points > 0:
+            size = min(loop_points, npts)
+            idx = np.sort(rng.choice(npts, size=size, replace=False))
+            sample = dde[idx]
+            t_loop, loop = _best_time(lambda: rightmost_loop(sample, modes), 1)
+            out["loop_points_per_s"] = round(size / t_loop, 1)
+            out["max_abs_loop_minus_fast_galerkin"] = float(
+                np.max(np.abs(loop - fast.galerkin[idx, 0]))
+            )
+    same_root = np.isclose(fast.root, ref.root, rtol=0, atol=1e-8) | np.isclose(
+        fast.root, ref.root.conj(), rtol=0, atol=1e-8
+    )
+    out.update(
+        {
+            "worst_abs_error_spectral_abscissa": float(
+                np.max(np.abs(fast.spectral_abscissa - ref.spectral_abscissa))
+            ),
+            "points_root_differs": int(np.sum(~same_root)),
+            "points_flagged_differs": int(np.sum(fast.flagged != ref.flagged)),
+            "max_residual_fast": float(np.max(fast.residual)),
+            "flagged_points": int(ref.flagged.sum()),
+        }
+    )
+    return out

@@ -28,6 +28,7 @@ def exoskeleton_chart(
     *,
     modes: int = DEFAULT_MODES,
     constants: BodyConstants | None = None,
+    method: str = "fast",
 ) -> xr.Dataset:
     """Rightmost root of the assisted model (eq. 27) over a (K_pe, K_de) grid.
 
@@ -42,6 +43,9 @@ def exoskeleton_chart(
     modes : int
         Galerkin order.
     constants : BodyConstants, optional
+    method : {"fast", "eig"}
+        Passed to :func:`~delaystab.stability.rightmost`: the reduced-matrix engine
+        (default) or the reference eigenvalues of the full Galerkin matrices.
 
     Returns
     -------
@@ -53,7 +57,8 @@ def exoskeleton_chart(
     kpe = np.asarray(Kpe, float)
     kde = np.asarray(Kde, float)
     P, D = np.meshgrid(kpe, kde, indexing="ij")
-    res = rightmost(assisted_model(Kpb_bar, Kdb_bar, tau_b, P, D, tau_e, c), modes)
+    dde = assisted_model(Kpb_bar, Kdb_bar, tau_b, P, D, tau_e, c)
+    res = rightmost(dde, modes, method=method)
     dims = ("Kpe", "Kde")
     ds = xr.Dataset(
         {
@@ -107,6 +112,7 @@ def exoskeleton_chart(
             "gravity": c.gravity,
             "torque_scale": c.torque_scale,
             "Conventions": "CF-1.10",
+            "rightmost_method": method,
             **provenance_attrs(modes=modes, what="exoskeleton_chart"),
         },
     )

@@ -64,6 +64,30 @@ def _modes(text: str) -> int:
     return value
 
 
+def _count(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"expected an integer >= 1, got {text!r}"
+        ) from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be an integer >= 1, got {text!r}")
+    return value
+
+
+def _count0(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"expected an integer >= 0, got {text!r}"
+        ) from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"must be an integer >= 0, got {text!r}")
+    return value
+
+
 def _linspace(text: str) -> np.ndarray:
     parts = text.split(":")
     if len(parts) != 3:
@@ -100,7 +124,7 @@ def _cmd_rightmost(args: argparse.Namespace) -> int:
     dde = assisted_model(
         args.kpb, args.kdb, args.tau_b, args.kpe, args.kde, args.tau_e if exo else None
     )
-    r = rightmost(dde, args.modes)
+    r = rightmost(dde, args.modes, method=args.method)
     lam = complex(r.root)
     payload = {
         "real": float(r.spectral_abscissa),
@@ -144,7 +168,14 @@ def _cmd_chart(args: argparse.Namespace) -> int:
     from .charts import exoskeleton_chart, write_netcdf
 
     ds = exoskeleton_chart(
-        args.kpb, args.kdb, args.tau_b, args.tau_e, args.kpe, args.kde, modes=args.modes
+        args.kpb,
+        args.kdb,
+        args.tau_b,
+        args.tau_e,
+        args.kpe,
+        args.kde,
+        modes=args.modes,
+        method=args.method,
     )
     write_netcdf(ds, args.out)
     stable = float((ds.spectral_abscissa < 0).mean())
@@ -178,8 +209,15 @@ def _cmd_convergence(args: argparse.Namespace) -> int:
 def _cmd_bench(args: argparse.Namespace) -> int:
     from .bench import benchmark_chart
 
-    out = benchmark_chart(n=args.grid, modes=args.modes, loop_points=args.loop_points)
-    text = "\n".join(f"{k:>28}: {v}" for k, v in out.items())
+    out = benchmark_chart(
+        n=args.grid,
+        modes=args.modes,
+        loop_points=args.loop_points,
+        threads=None if args.threads == 0 else args.threads,
+        repeat=args.repeat,
+    )
+    width = max(len(k) for k in out)
+    text = "\n".join(f"{k:>{width}}: {v}" for k, v in out.items())
     _emit(args, out, text)
     return 0
 
@@ -198,6 +236,16 @@ def _add_common(p: argparse.ArgumentParser, *, modes: bool = True) -> None:
             help=f"Galerkin modes per state, >= 2 (default {DEFAULT_MODES})",
         )
     p.add_argument("--json", action="store_true", help="machine-readable output")
+
+
+def _add_method(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--method",
+        choices=("fast", "eig"),
+        default="fast",
+        help="Galerkin eigenvalues from the reduced (N+1)-matrices (fast, default) "
+        "or the full 2N-matrices (eig, the reference); same results",
+    )
 
 
 def _add_reflex(p: argparse.ArgumentParser, *, required: bool = True) -> None:
@@ -259,6 +307,7 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="Y",
         help="exoskeleton gain K_de in N m s/rad",
     )
+    _add_method(p)
     _add_common(p)
     p.set_defaults(func=_cmd_rightmost)
 
@@ -300,6 +349,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="K_de axis in N m s/rad",
     )
     p.add_argument("--out", required=True, metavar="FILE.nc", help="output file")
+    _add_method(p)
     _add_common(p)
     p.set_defaults(func=_cmd_chart)
 
@@ -316,16 +366,33 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser(
         "bench",
-        help="points per second: loop vs vectorized",
+        help="points per second: reference vs fast path",
         description="Benchmark of the rightmost root on a GRID x GRID "
-        "chart (P0, tau_b = 0.2 s, tau_e = 0.1 s).",
+        "chart (P0, tau_b = 0.2 s, tau_e = 0.1 s): points per second of the "
+        "reference path (eigenvalues of the full Galerkin matrices), of its "
+        "eigenvalue call alone, of the fast path, their ratios and the worst "
+        "difference of the fast path from the reference; on one thread.",
     )
-    p.add_argument("--grid", type=int, default=300, help="grid points per axis")
+    p.add_argument(
+        "--grid", type=_count, default=300, help="grid points per axis (default 300)"
+    )
     p.add_argument(
         "--loop-points",
-        type=int,
+        type=_count0,
         default=3000,
-        help="points timed with the per-point loop (a sample of the grid)",
+        help="points timed with the per-point loop (a sample of the grid; 0 skips)",
+    )
+    p.add_argument(
+        "--threads",
+        type=_count0,
+        default=1,
+        help="BLAS threads while timing (default 1; 0 leaves them as they are)",
+    )
+    p.add_argument(
+        "--repeat",
+        type=_count,
+        default=1,
+        help="report the best of this many runs of each timing (default 1)",
     )
     _add_common(p)
     p.set_defaults(func=_cmd_bench)
