@@ -104,16 +104,23 @@ class PolishResult:
     iterations: int
 
 
-def _newton_step(dde: LinearDDE, lam: np.ndarray) -> np.ndarray:
-    """The (damped) Newton step :math:`\\Delta/\\Delta'` at ``lam``."""
+#: |Δ| at or below this many units of rounding of its terms (ε · _scale) is as
+#: small as Δ can be evaluated: Newton stops there (see :func:`newton_polish`).
+FLOOR_ULPS = 32.0
+
+
+def _newton_step(dde: LinearDDE, lam: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The (damped) Newton step :math:`\\Delta/\\Delta'` at ``lam``, and whether
+    :math:`|\\Delta(\\lambda)|` is down to the rounding floor."""
     f = characteristic(dde, lam)
     fp = characteristic_derivative(dde, lam)
+    floor = np.abs(f) <= FLOOR_ULPS * np.finfo(float).eps * _scale(dde, lam)
     with np.errstate(divide="ignore", invalid="ignore"):
         step = f / fp
         # Damp huge steps (a start far from any root) to keep iterates finite.
         size = np.abs(step)
         limit = 10.0 * (1.0 + np.abs(lam))
-        return np.where(size > limit, step * (limit / size), step)
+        return np.where(size > limit, step * (limit / size), step), floor
 
 
 def newton_polish(
@@ -132,18 +139,27 @@ def newton_polish(
         converged.
     maxiter : int
         Iteration limit.
+
+    Notes
+    -----
+    An iterate also stops (after its last step) once :math:`|\\Delta|` is at the
+    rounding floor, :data:`FLOOR_ULPS` units of ε times the size of Δ's terms.
+    Near a multiple or close pair of roots :math:`\\Delta'` is small and the
+    steps there are rounding noise that can stay above ``tol`` for ever; without
+    this rule such roots were reported as not converged (and the rightmost root
+    near a real/complex transition could be missed).
     """
     lam = np.array(lam0, dtype=complex)
     active = np.ones(lam.shape, dtype=bool)
     failed = np.zeros(lam.shape, dtype=bool)
     iterations = 0
     for iterations in range(1, maxiter + 1):  # noqa: B007 - reported afterwards
-        step = _newton_step(dde, lam)
+        step, floor = _newton_step(dde, lam)
         failed |= active & ~np.isfinite(step)
         active &= ~failed
         step = np.where(active, step, 0.0)
         lam = lam - step
-        small = np.abs(step) <= tol * (1.0 + np.abs(lam))
+        small = floor | (np.abs(step) <= tol * (1.0 + np.abs(lam)))
         active &= ~small
         if not active.any():
             break
@@ -296,12 +312,12 @@ def newton_polish_flat(
     for iterations in range(1, maxiter + 1):  # noqa: B007 - reported afterwards
         if idx.size == 0:
             break
-        step = _newton_step(sub, cur)
+        step, floor = _newton_step(sub, cur)
         bad = ~np.isfinite(step)
         failed[idx[bad]] = True
         cur = cur - np.where(bad, 0.0, step)
         lam[idx] = cur
-        keep = ~bad & ~(np.abs(step) <= tol * (1.0 + np.abs(cur)))
+        keep = ~bad & ~floor & ~(np.abs(step) <= tol * (1.0 + np.abs(cur)))
         if not keep.all():
             idx, cur, sub = idx[keep], cur[keep], sub[keep]
         if idx.size == 0:
