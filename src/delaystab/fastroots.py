@@ -370,7 +370,7 @@ def rightmost_fast(
     essential = dde.essential_abscissa()
     flat = dde.ravel()
     m = flat.size
-    gal = np.empty((m, ncand), dtype=complex)
+    gal = np.empty((m, k), dtype=complex)
     roots = np.empty((m, k), dtype=complex)
     residual = np.empty(m)
     root = np.empty(m, dtype=complex)
@@ -382,7 +382,7 @@ def rightmost_fast(
         if buf is None or buf.shape[0] != part.size:
             buf = np.empty((part.size, red.size, red.size))
         g = galerkin_candidates(part, red, ncand, out=buf)
-        gal[sl] = g
+        gal[sl] = g[:, :k]
         if not polish:
             roots[sl] = g[:, :k]
             residual[sl] = np.nan
@@ -391,7 +391,7 @@ def rightmost_fast(
         roots[sl], residual[sl], root[sl], flagged[sl] = _polish_chunk(part, g, k, rtol)
     shape = dde.shape
     return RightmostResult(
-        gal[:, :k].reshape((*shape, k)),
+        gal.reshape((*shape, k)),
         roots.reshape((*shape, k)),
         residual.reshape(shape),
         root.reshape(shape),

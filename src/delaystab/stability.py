@@ -10,6 +10,13 @@ The pipeline per chunk of equations is
    near its Galerkin start; flag the equation where the rightmost Galerkin eigenvalue
    did not survive (a spurious root, Kandala et al. 2020) or polishing failed.
 
+Step 2 has two interchangeable implementations (``rightmost(..., method=...)``):
+``"eig"``, the reference, takes the eigenvalues of the full :math:`2N \\times 2N`
+matrices; ``"fast"`` (the default, :mod:`delaystab.fastroots`) gets the same
+eigenvalues from :math:`(N+1) \\times (N+1)` matrices plus :math:`N - 1` eigenvalues
+that all matrices of the same delays share, and polishes only the candidates that
+can still be chosen.
+
 For neutral equations the essential spectrum (:meth:`LinearDDE.essential_abscissa`)
 also bounds the spectral abscissa: with :math:`|A| \\ge 1` the equation is reported
 unstable whatever the truncated matrix says.
