@@ -1,0 +1,39 @@
+# Quick start:  make reproduce   (set up .venv, run the whole paper reproduction)
+#               make test        (set up .venv, lint, run the test suite)
+PYTHON ?= python3
+VENV   ?= .venv
+BIN    := $(VENV)/bin
+STAMP  := $(VENV)/.installed
+JOBS   ?= 2
+
+.PHONY: setup reproduce test test-fast lint format bench clean-results
+
+setup: $(STAMP)
+
+$(STAMP): pyproject.toml
+	$(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install --quiet --upgrade pip
+	$(BIN)/python -m pip install --quiet -e '.[test]'
+	touch $(STAMP)
+
+reproduce: $(STAMP)
+	$(BIN)/python -m delaystab table1
+
+test: $(STAMP) lint
+	MPLBACKEND=Agg $(BIN)/python -m pytest
+
+test-fast: $(STAMP)
+	MPLBACKEND=Agg $(BIN)/python -m pytest -m "not slow"
+
+lint: $(STAMP)
+	$(BIN)/ruff check src tests $(wildcard scripts) --output-format concise
+	$(BIN)/ruff format --check src tests $(wildcard scripts)
+
+format: $(STAMP)
+	$(BIN)/ruff format src tests $(wildcard scripts)
+
+bench: $(STAMP)
+	$(BIN)/python -m delaystab bench
+
+clean-results:
+	rm -rf results .snakemake/incomplete

@@ -1,0 +1,85 @@
+"""The exact characteristic function, Newton polishing and root counting."""
+
+import numpy as np
+import pytest
+
+from delaystab.characteristic import (
+    characteristic,
+    characteristic_derivative,
+    count_roots_right_of,
+    newton_polish,
+)
+from delaystab.dde import LinearDDE
+from delaystab.models import assisted_model, pendulum_pda, reflex_model
+
+
+def test_characteristic_matches_the_notes_formula(rng):
+    lam = rng.normal(size=5) + 1j * rng.normal(size=5) * 5
+    dde = assisted_model(2.13, 0.69, 0.2, 300.0, 40.0, 0.08)
+    expected = (
+        -(lam**2)
+        + 9.81
+        - 313.6 / 60 * (2.13 + 0.69 * lam) * np.exp(-0.2 * lam)
+        - (300.0 + 40.0 * lam) / 60 * np.exp(-0.08 * lam)
+    )
+    got = np.array([complex(characteristic(dde, z)) for z in lam])
+    np.testing.assert_allclose(got, expected, rtol=1e-13)
+
+
+def test_derivative_against_central_differences(rng):
+    dde = pendulum_pda(2940.0, 600.0, 54.0, 0.2)
+    lam = 0.3 + 4.0j
+    h = 1e-6
+    fd = (characteristic(dde, lam + h) - characteristic(dde, lam - h)) / (2 * h)
+    assert characteristic_derivative(dde, lam) == pytest.approx(fd, rel=1e-7)
+
+
+def test_evaluation_axes_after_the_batch_axes():
+    dde = reflex_model(np.array([1.0, 2.0]), 0.5, 0.2)
+    lam = np.array([[0.1, 1j, -2.0], [0.0, 3 + 1j, 1.0]])
+    out = characteristic(dde, lam)
+    assert out.shape == (2, 3)
+    assert out[1, 1] == pytest.approx(characteristic(dde[1], lam[1, 1]))
+
+
+def test_newton_finds_exact_roots_of_a_polynomial_case():
+    # P = D = 0: Delta = -l^2 + c1 l + c0 with roots (c1 +- sqrt(c1^2 + 4 c0)) / 2
+    dde = LinearDDE(6.0, -1.0, (0.3,))
+    res = newton_polish(dde, np.array([1.5 + 0.1j, -2.5 - 0.1j]))
+    np.testing.assert_allclose(np.sort(res.root.real), [-3.0, 2.0], atol=1e-14)
+    assert res.converged.all()
+
+
+@pytest.mark.parametrize(
+    ("c0", "c1", "expected"),
+    [(6.0, -1.0, 1), (-6.0, -1.0, 0), (-6.0, 1.0, 2), (6.0, 1.0, 1)],
+)
+def test_root_count_of_polynomial_cases(c0, c1, expected):
+    dde = LinearDDE(c0, c1, (0.3,))
+    assert count_roots_right_of(dde, 0.0) == expected
+
+
+def test_root_count_on_shifted_lines_brackets_each_root():
+    # roots -3 and 2
+    dde = LinearDDE(6.0, -1.0, (0.3,))
+    for sigma, n in [(-3.5, 2), (-2.9, 1), (1.9, 1), (2.1, 0)]:
+        assert count_roots_right_of(dde, sigma) == n, sigma
+
+
+def test_root_count_is_undetermined_for_a_root_on_the_line_or_neutral_chains():
+    assert count_roots_right_of(LinearDDE(-4.0, 0.0, (0.3,)), 0.0) == -1  # roots +-2i
+    neutral = pendulum_pda(1764.0, 600.0, 60.0, 0.2)  # |A| = 1: chains on the axis
+    assert count_roots_right_of(neutral, 0.0) == -1
+
+
+def test_root_count_agrees_with_dense_newton_on_delay_equations():
+    # Count the distinct roots with Re > 0 found by Newton from a dense start grid.
+    dde = reflex_model(3.5, 1.6, 0.2)  # P2: unstable
+    re, im = np.meshgrid(np.linspace(-1, 15, 40), np.linspace(0, 120, 160))
+    res = newton_polish(dde, (re + 1j * im).ravel())
+    roots = res.root[res.converged]
+    roots = roots[roots.real > 0]
+    distinct = {(round(z.real, 8), round(abs(z.imag), 8)) for z in roots}
+    n_pairs = sum(2 if im > 0 else 1 for _, im in distinct)
+    assert n_pairs >= 2
+    assert count_roots_right_of(dde, 0.0) == n_pairs
