@@ -1,0 +1,71 @@
+# Configuration of the delaystab workflow: the reproduction of Sharafi & Uchida
+# (2023) and its extensions. Every key has the paper's value as its default.
+#
+# Override any subset of keys with your own file:
+#     snakemake -j2 --configfile mine.yaml
+# (targets, if any, go BEFORE --configfile: it takes several files). Your file is
+# merged into this one key by key, so it only needs the keys it changes.
+# Units: delays in s, reflex activation gains K̄pb in 1/rad and K̄db in s/rad,
+# exoskeleton gains Kpe in N·m/rad and Kde in N·m·s/rad.
+
+galerkin:
+  modes: 14            # N, shifted Legendre modes per state (integer >= 2; paper: 14)
+
+constants:             # body of eqs. 19-27
+  mass: 60             # m, kg
+  length: 1.0          # l, ankle to centre of mass, m
+  inertia: 60          # J, kg·m²
+  gravity: 9.81        # g, m/s²
+  torque_scale: 313.60 # T_θ^P(0) - T_θ^D(0), N·m per unit activation (eqs. 20, 22)
+
+reflex_gains:          # name: [K̄pb, K̄db], activation gains of eq. 18 (Fig. 3b)
+  P0: [2.13, 0.69]     # stable unassisted, largest margin
+  P1: [1.8, 1.0]       # unstable unassisted
+  P2: [3.5, 1.6]
+  P3: [3.5, 0.4]
+
+area_map:              # the Fig. 7 study: stable area in the (Kpe, Kde) plane
+  gains: [P0, P1, P2, P3]                          # names from reflex_gains
+  tau_b: {start: 0.075, stop: 0.256, num: 15}      # s; or a list, e.g. [0.1, 0.2]
+  tau_e: {start: 0.055, stop: 0.124, num: 15}      # s; same
+  window: first-quadrant   # first-quadrant (Kpe, Kde >= 0, as the paper) or plane
+  resolution: 101          # margin-map points per gain axis (window adapted to the
+                           # region found from the closed-form boundary)
+  chunk_size: 25           # (tau_b, tau_e) combinations per job; see README
+                           # "Running on a cluster" for choosing it
+  health_modes_offset: 4   # health check: compare N with N + this at sample points
+
+health:                # tolerances; exceeding one marks the combination unhealthy
+  max_residual: 1.0e-6          # |Δ(λ)| at polished rightmost roots (1/s²)
+  max_mode_disagreement: 1.0e-6 # |α_N - α_{N+4}| at sampled points (1/s)
+  max_flagged_fraction: 0.05    # share of margin-map points with spurious roots
+  max_area_disagreement: 0.02   # |grid area / exact area - 1|
+
+charts:                # stability charts of Figs. 2-5 (shaded by Re λ_rightmost)
+  resolution: 201      # points per axis
+  fig2:                # PDA inverted pendulum, Sec. II-A (N·m units)
+    Kab: 54            # N·m·s²/rad
+    tau: 0.2           # s
+    Kpb: [0, 3600]     # N·m/rad
+    Kdb: [0, 700]      # N·m·s/rad
+  fig3b:               # unassisted biomechanical model
+    tau_b: 0.2
+    Kpb: [0, 4]        # K̄pb, 1/rad
+    Kdb: [0, 2]        # K̄db, s/rad
+    points: [P0, P1, P2, P3]
+  fig4:                # P0 assisted, three exoskeleton delays
+    - {gains: P0, tau_b: 0.2, tau_e: 0.1}
+    - {gains: P0, tau_b: 0.2, tau_e: 0.067}
+    - {gains: P0, tau_b: 0.2, tau_e: 0.05}
+  fig5:                # unstable reflex gains stabilized by the exoskeleton
+    - {gains: P1, tau_b: 0.2, tau_e: 0.1}
+    - {gains: P2, tau_b: 0.2, tau_e: 0.071}
+    - {gains: P3, tau_b: 0.2, tau_e: 0.1}
+
+tau_e_max:             # largest tolerable exoskeleton delay against tau_b
+  gains: [P0, P1, P2, P3]
+  tau_b: {start: 0.075, stop: 0.256, num: 15}
+
+figures:
+  formats: [png, pdf]
+  dpi: 150

@@ -1,0 +1,7 @@
+"""Rule table_1: the paper's Table I, computed, beside the printed values."""
+
+from delaystab.logs import log_to
+from delaystab.tasks import run_table1
+
+with log_to(snakemake.log[0]):
+    run_table1(snakemake.output[0])

@@ -1,0 +1,15 @@
+# A tiny configuration for tests: the whole DAG in well under a minute.
+area_map:
+  gains: [P0, P2]
+  tau_b: [0.15, 0.2]
+  tau_e: {start: 0.06, stop: 0.1, num: 2}
+  resolution: 31
+  chunk_size: 3
+charts:
+  resolution: 31
+tau_e_max:
+  gains: [P2]
+  tau_b: [0.2]
+figures:
+  formats: [png, pdf]
+  dpi: 80

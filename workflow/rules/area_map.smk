@@ -1,0 +1,33 @@
+# The Fig. 7 study: chunks of (tau_b, tau_e) combinations per gain set, each job
+# writing one HDF5 file; then one aggregate over all of them.
+
+
+rule area_map_chunk:
+    output:
+        "results/area_map/{gains}/chunk_{chunk}.h5",
+    params:
+        spec=chunk_spec,
+    log:
+        "logs/area_map/{gains}/chunk_{chunk}.log",
+    benchmark:
+        "benchmarks/area_map/{gains}/chunk_{chunk}.tsv"
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=30,
+    script:
+        "../../scripts/area_map_chunk.py"
+
+
+rule aggregate_areas:
+    input:
+        unpack(all_chunk_files),
+    output:
+        nc="results/areas.nc",
+        csv="results/tables/areas.csv",
+    params:
+        spec=aggregate_spec,
+    log:
+        "logs/aggregate_areas.log",
+    script:
+        "../../scripts/aggregate_areas.py"
