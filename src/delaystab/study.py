@@ -375,7 +375,7 @@ def aggregate(
                 dims,
                 fields["area"],
                 {
-                    "long_name": "exact area of the stable (Kpe, Kde) set in the window",
+                    "long_name": "exact area of the stable (Kpe, Kde) set",
                     "units": aunits,
                 },
             ),
