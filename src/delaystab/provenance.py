@@ -82,10 +82,15 @@ def atomic_path(path: str | os.PathLike[str]) -> Iterator[Path]:
     The temporary file lives in the target's folder (same file system, so the final
     :func:`os.replace` is atomic). On any exception it is removed and ``path`` is
     left as it was: a reader sees either the complete old file, the complete new
-    one, or none.
+    one, or none. Temporary files left by a killed earlier writer of the same
+    target are removed first.
     """
     target = Path(path)
     target.parent.mkdir(parents=True, exist_ok=True)
+    # Leftovers of a writer that was killed (SIGKILL skips the cleanup below).
+    for stale in target.parent.glob(f".{target.name}.*.tmp"):
+        with contextlib.suppress(FileNotFoundError):
+            stale.unlink()
     fd, tmp = tempfile.mkstemp(
         prefix=f".{target.name}.", suffix=".tmp", dir=target.parent
     )

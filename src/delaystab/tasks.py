@@ -104,9 +104,17 @@ def run_area_map_chunk(spec: Mapping[str, Any], out, *, threads: int = 1) -> Non
 
 
 def run_aggregate(
-    spec: Mapping[str, Any], chunks: Mapping[str, Sequence[str]], out_nc, out_csv
+    spec: Mapping[str, Any],
+    chunks: Mapping[str, Sequence[str]],
+    out_nc,
+    out_csv,
+    out_health=None,
 ) -> xr.Dataset:
-    """Rule ``aggregate_areas``: ``areas.nc`` and the long-format areas table."""
+    """Rule ``aggregate_areas``: ``areas.nc``, the areas table, the health table.
+
+    Combinations whose numbers exceed a health tolerance are logged and printed as
+    warnings, flagged in the ``health`` variable, and listed in ``out_health``.
+    """
     from .study import HealthTolerances, aggregate
 
     tol = HealthTolerances(**{k: float(v) for k, v in spec.get("health", {}).items()})
@@ -122,19 +130,19 @@ def run_aggregate(
     )
     bad = np.argwhere(ds.health.values != 0)
     for g, i, j in bad:
-        log.warning(
-            "numerical health: gains=%s tau_b=%.5f tau_e=%.5f exceeds "
-            "tolerances (mask %d: %s)",
-            ds.gains.values[g],
-            ds.tau_b.values[i],
-            ds.tau_e.values[j],
-            ds.health.values[g, i, j],
-            ds.health.attrs["flag_meanings"],
+        msg = (
+            f"WARNING numerical health: gains={ds.gains.values[g]} "
+            f"tau_b={ds.tau_b.values[i]:.6g} tau_e={ds.tau_e.values[j]:.6g} exceeds "
+            f"tolerances (mask {int(ds.health.values[g, i, j])}: "
+            f"{ds.health.attrs['flag_meanings']})"
         )
+        log.warning(msg)
+        print(msg, flush=True)
     if bad.size:
         print(
             f"WARNING: {len(bad)} combination(s) exceed numerical-health tolerances;"
-            f" see the 'health' variable of {out_nc}"
+            f" see the 'health' variable of {out_nc}",
+            flush=True,
         )
     write_netcdf(ds, out_nc)
     rows = []
@@ -171,6 +179,37 @@ def run_aggregate(
         ],
         rows,
     )
+    if out_health is not None:
+        meanings = ds.health.attrs["flag_meanings"].split()
+        hrows = []
+        for g, i, j in bad:
+            mask = int(ds.health.values[g, i, j])
+            hrows.append(
+                [
+                    ds.gains.values[g],
+                    float(ds.tau_b.values[i]),
+                    float(ds.tau_e.values[j]),
+                    mask,
+                    " ".join(m for b, m in enumerate(meanings) if mask & (1 << b)),
+                    repr(float(ds.max_residual.values[g, i, j])),
+                    repr(float(ds.mode_disagreement.values[g, i, j])),
+                    int(ds.flagged_points.values[g, i, j]),
+                ]
+            )
+        write_csv(
+            out_health,
+            [
+                "gains",
+                "tau_b_s",
+                "tau_e_s",
+                "health_mask",
+                "exceeded",
+                "max_residual",
+                "mode_disagreement",
+                "flagged_points",
+            ],
+            hrows,
+        )
     return ds
 
 

@@ -5,16 +5,18 @@
 rule area_map_chunk:
     output:
         "results/area_map/{gains}/chunk_{chunk}.h5",
-    params:
-        spec=chunk_spec,
     log:
         "logs/area_map/{gains}/chunk_{chunk}.log",
     benchmark:
         "benchmarks/area_map/{gains}/chunk_{chunk}.tsv"
+    conda:
+        "../envs/delaystab.yaml"
     threads: 1
     resources:
         mem_mb=2000,
         runtime=30,
+    params:
+        spec=chunk_spec,
     script:
         "../../scripts/area_map_chunk.py"
 
@@ -25,9 +27,16 @@ rule aggregate_areas:
     output:
         nc="results/areas.nc",
         csv="results/tables/areas.csv",
-    params:
-        spec=aggregate_spec,
+        health=report(
+            "results/tables/health.csv",
+            caption="../report/health.rst",
+            category="Numerical health",
+        ),
     log:
         "logs/aggregate_areas.log",
+    conda:
+        "../envs/delaystab.yaml"
+    params:
+        spec=aggregate_spec,
     script:
         "../../scripts/aggregate_areas.py"

@@ -4,15 +4,17 @@
 rule chart:
     output:
         "results/charts/{chart}.nc",
-    params:
-        spec=chart_spec,
     log:
         "logs/charts/{chart}.log",
     benchmark:
         "benchmarks/charts/{chart}.tsv"
+    conda:
+        "../envs/delaystab.yaml"
     threads: 1
     resources:
         mem_mb=2000,
         runtime=10,
+    params:
+        spec=chart_spec,
     script:
         "../../scripts/chart.py"

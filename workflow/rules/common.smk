@@ -79,17 +79,25 @@ def aggregate_spec(wildcards):
 
 
 def chart_spec(wildcards):
+    """What one chart depends on: only the gain sets it shows."""
     charts = config.get("charts", {})
+    panel = CHART_PANELS.get(wildcards.chart)
+    if wildcards.chart == "fig3b":
+        shown = charts.get("fig3b", {}).get("points", [])
+    elif panel is not None:
+        shown = [panel["gains"]]
+    else:
+        shown = []
     return {
         "chart": wildcards.chart,
         "resolution": int(charts.get("resolution", 201)),
         "modes": int(config["galerkin"]["modes"]),
         "constants": dict(config["constants"]),
-        "fig2": charts.get("fig2", {}),
-        "fig3b": charts.get("fig3b", {}),
-        "panel": CHART_PANELS.get(wildcards.chart),
+        "fig2": charts.get("fig2", {}) if wildcards.chart == "fig2" else {},
+        "fig3b": charts.get("fig3b", {}) if wildcards.chart == "fig3b" else {},
+        "panel": panel,
         "reflex_gains": {
-            k: [float(v) for v in p] for k, p in config["reflex_gains"].items()
+            k: [float(v) for v in config["reflex_gains"][k]] for k in shown
         },
     }
 

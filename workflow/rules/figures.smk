@@ -21,6 +21,8 @@ rule table_1:
         "results/tables/table1.csv",
     log:
         "logs/table_1.log",
+    conda:
+        "../envs/delaystab.yaml"
     script:
         "../../scripts/table_1.py"
 
@@ -28,10 +30,12 @@ rule table_1:
 rule table_convergence:
     output:
         "results/tables/convergence.csv",
-    params:
-        spec=figure_spec,
     log:
         "logs/table_convergence.log",
+    conda:
+        "../envs/delaystab.yaml"
+    params:
+        spec=figure_spec,
     script:
         "../../scripts/table_convergence.py"
 
@@ -41,11 +45,13 @@ rule figure_2:
         charts=chart_files("fig2"),
     output:
         report(figure_files("fig2"), caption="../report/fig2.rst", category="Figures"),
+    log:
+        "logs/figures/fig2.log",
+    conda:
+        "../envs/delaystab.yaml"
     params:
         spec=figure_spec,
         figure="fig2",
-    log:
-        "logs/figures/fig2.log",
     script:
         "../../scripts/figure.py"
 
@@ -56,11 +62,13 @@ rule figure_3:
         convergence="results/tables/convergence.csv",
     output:
         report(figure_files("fig3"), caption="../report/fig3.rst", category="Figures"),
+    log:
+        "logs/figures/fig3.log",
+    conda:
+        "../envs/delaystab.yaml"
     params:
         spec=figure_spec,
         figure="fig3",
-    log:
-        "logs/figures/fig3.log",
     script:
         "../../scripts/figure.py"
 
@@ -70,11 +78,13 @@ rule figure_4:
         charts=chart_files("fig4"),
     output:
         report(figure_files("fig4"), caption="../report/fig4.rst", category="Figures"),
+    log:
+        "logs/figures/fig4.log",
+    conda:
+        "../envs/delaystab.yaml"
     params:
         spec=figure_spec,
         figure="fig4",
-    log:
-        "logs/figures/fig4.log",
     script:
         "../../scripts/figure.py"
 
@@ -84,11 +94,13 @@ rule figure_5:
         charts=chart_files("fig5"),
     output:
         report(figure_files("fig5"), caption="../report/fig5.rst", category="Figures"),
+    log:
+        "logs/figures/fig5.log",
+    conda:
+        "../envs/delaystab.yaml"
     params:
         spec=figure_spec,
         figure="fig5",
-    log:
-        "logs/figures/fig5.log",
     script:
         "../../scripts/figure.py"
 
@@ -96,11 +108,13 @@ rule figure_5:
 rule figure_6:
     output:
         report(figure_files("fig6"), caption="../report/fig6.rst", category="Figures"),
+    log:
+        "logs/figures/fig6.log",
+    conda:
+        "../envs/delaystab.yaml"
     params:
         spec=figure_spec,
         figure="fig6",
-    log:
-        "logs/figures/fig6.log",
     script:
         "../../scripts/figure.py"
 
@@ -110,11 +124,13 @@ rule figure_7:
         areas="results/areas.nc",
     output:
         report(figure_files("fig7"), caption="../report/fig7.rst", category="Figures"),
+    log:
+        "logs/figures/fig7.log",
+    conda:
+        "../envs/delaystab.yaml"
     params:
         spec=figure_spec,
         figure="fig7",
-    log:
-        "logs/figures/fig7.log",
     script:
         "../../scripts/figure.py"
 
@@ -128,10 +144,12 @@ rule figure_tau_e_max:
             caption="../report/tau_e_max.rst",
             category="Figures",
         ),
+    log:
+        "logs/figures/tau_e_max.log",
+    conda:
+        "../envs/delaystab.yaml"
     params:
         spec=figure_spec,
         figure="tau_e_max",
-    log:
-        "logs/figures/tau_e_max.log",
     script:
         "../../scripts/figure.py"

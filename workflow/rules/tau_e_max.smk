@@ -4,16 +4,18 @@
 rule tau_e_max:
     output:
         "results/tau_e_max/{gains}.nc",
-    params:
-        spec=tau_e_max_spec,
     log:
         "logs/tau_e_max/{gains}.log",
     benchmark:
         "benchmarks/tau_e_max/{gains}.tsv"
+    conda:
+        "../envs/delaystab.yaml"
     threads: 1
     resources:
         mem_mb=1000,
         runtime=20,
+    params:
+        spec=tau_e_max_spec,
     script:
         "../../scripts/tau_e_max.py"
 
@@ -25,5 +27,7 @@ rule table_tau_e_max:
         "results/tables/tau_e_max.csv",
     log:
         "logs/table_tau_e_max.log",
+    conda:
+        "../envs/delaystab.yaml"
     script:
         "../../scripts/table_tau_e_max.py"

@@ -1,0 +1,163 @@
+"""The workflow itself: lint, dry runs, and a tiny real run checked for content."""
+
+from __future__ import annotations
+
+import csv
+
+import h5py
+import numpy as np
+import pytest
+import xarray as xr
+
+from delaystab.regions import exoskeleton_region
+from delaystab.study import open_boundary, open_margin_map
+
+from .conftest import ROOT, TINY, copy_workflow, snakemake
+
+pytestmark = pytest.mark.workflow
+
+FIGURES = ("fig2", "fig3", "fig4", "fig5", "fig6", "fig7", "tau_e_max")
+
+
+def test_lint_finds_nothing():
+    out = snakemake(ROOT, "--lint", check=False)
+    assert out.returncode == 0, out.stdout + out.stderr
+    assert "Congratulations" in out.stdout + out.stderr
+
+
+def test_dry_run_of_the_default_config_plans_every_output(tmp_path):
+    wd = copy_workflow(tmp_path / "repo")
+    out = snakemake(wd, "-n", "--quiet", "rules")
+    text = out.stdout + out.stderr
+    # 15 x 15 delays in chunks of 25 for 4 gain sets: 9 chunks each
+    assert "area_map_chunk          36" in text
+    for rule in (
+        "aggregate_areas",
+        "chart",
+        "tau_e_max",
+        "table_1",
+        "figure_7",
+        "figure_tau_e_max",
+    ):
+        assert rule in text
+    assert not (wd / "results").exists()
+
+
+def test_tiny_run_produces_the_areas_contract(tiny_run):
+    with xr.open_dataset(tiny_run / "results" / "areas.nc") as ds:
+        assert ds.area.dims == ("gains", "tau_b", "tau_e")
+        assert list(ds.gains.values) == ["P0", "P2"]
+        for name in (
+            "area",
+            "area_grid",
+            "log10_area",
+            "health",
+            "tau_b",
+            "tau_e",
+            "Kpb",
+            "Kdb",
+            "gains",
+        ):
+            assert "units" in ds[name].attrs and "long_name" in ds[name].attrs, name
+        assert ds.Kpb.dims == ("gains",)
+        for key in (
+            "delaystab_version",
+            "git_commit",
+            "galerkin_modes",
+            "config_sha256",
+            "history",
+        ):
+            assert key in ds.attrs
+        area = ds.area.values
+        grid = ds.area_grid.values
+        # exact areas equal the package's, computed afresh here
+        for g, (kp, kd) in enumerate(zip(ds.Kpb.values, ds.Kdb.values, strict=True)):
+            for i, tb in enumerate(ds.tau_b.values):
+                for j, te in enumerate(ds.tau_e.values):
+                    ref = exoskeleton_region(kp, kd, tb, te).area
+                    assert area[g, i, j] == pytest.approx(ref, rel=1e-9, abs=1e-9)
+        nonzero = area > 0
+        assert nonzero.sum() >= 3
+        np.testing.assert_allclose(grid[nonzero], area[nonzero], rtol=0.02)
+        assert np.all(np.isnan(ds.log10_area.values[~nonzero]))
+        # P2 at tau_b = 0.2, tau_e = 0.1 cannot be stabilized (paper: up to 0.071 s)
+        assert float(ds.area.sel(gains="P2", tau_b=0.2, tau_e=0.1)) == 0.0
+
+
+def test_chunk_files_hold_maps_boundaries_and_health(tiny_run):
+    files = sorted((tiny_run / "results" / "area_map").glob("*/chunk_*.h5"))
+    assert len(files) == 4  # 2 gain sets x ceil(4 / 3) chunks
+    for path in files:
+        with h5py.File(path, "r") as f:
+            n = f["tau_b"].shape[0]
+            assert f["spectral_abscissa"].shape == (n, 31, 31)
+            assert f["Kpe"].shape == (n, 31)
+            for key in (
+                "area",
+                "area_grid",
+                "max_residual",
+                "mode_disagreement",
+                "flagged_points",
+                "frequency",
+            ):
+                assert f[key].shape[0] == n
+            assert len(f["boundary"]) == n
+            assert "git_commit" in f.attrs and "history" in f.attrs
+            assert f["spectral_abscissa"].attrs["units"] == "s-1"
+
+
+def test_reader_opens_any_combination(tiny_run):
+    da = open_margin_map(tiny_run / "results", "P0", 0.2, 0.1)
+    assert da.dims == ("Kpe", "Kde")
+    assert da.attrs["units"] == "s-1"
+    assert float(da.isel(Kpe=0, Kde=0)) == pytest.approx(-2.1765, abs=1e-3)
+    curve = open_boundary(tiny_run / "results", "P0", 0.2, 0.1)
+    assert curve.shape[1] == 2 and np.isfinite(curve).any()
+    with pytest.raises(KeyError):
+        open_margin_map(tiny_run / "results", "P0", 0.2, 0.0999)
+
+
+def test_every_figure_and_table_is_there(tiny_run):
+    for name in FIGURES:
+        for ext in ("png", "pdf"):
+            path = tiny_run / "results" / "figures" / f"{name}.{ext}"
+            assert path.stat().st_size > 5000, path
+    with open(tiny_run / "results" / "tables" / "areas.csv") as fh:
+        rows = list(csv.DictReader(fh))
+    assert len(rows) == 8
+    with open(tiny_run / "results" / "tables" / "table1.csv") as fh:
+        assert len(list(csv.DictReader(fh))) == 12
+    with open(tiny_run / "results" / "tables" / "tau_e_max.csv") as fh:
+        (row,) = list(csv.DictReader(fh))
+    assert 0.0705 <= float(row["tau_e_max_s"]) <= 0.0725
+
+
+def test_a_config_changing_only_tau_e_runs(tmp_path):
+    wd = copy_workflow(tmp_path / "repo")
+    mine = wd / "mine.yaml"
+    mine.write_text(TINY.read_text() + "\n")
+    extra = tmp_path / "tau_e.yaml"
+    extra.write_text("area_map:\n  tau_e: [0.07, 0.09, 0.12]\n")
+    snakemake(wd, "-j2", "results/areas.nc", "--configfile", str(mine), str(extra))
+    with xr.open_dataset(wd / "results" / "areas.nc") as ds:
+        np.testing.assert_allclose(ds.tau_e.values, [0.07, 0.09, 0.12])
+        assert ds.area.shape == (2, 2, 3)
+
+
+def test_a_config_adding_a_gain_set_runs(tmp_path):
+    wd = copy_workflow(tmp_path / "repo")
+    extra = tmp_path / "gains.yaml"
+    extra.write_text("reflex_gains:\n  P4: [2.5, 0.9]\narea_map:\n  gains: [P0, P4]\n")
+    snakemake(
+        wd,
+        "-j2",
+        "results/areas.nc",
+        "results/figures/fig7.png",
+        "--configfile",
+        str(TINY),
+        str(extra),
+    )
+    with xr.open_dataset(wd / "results" / "areas.nc") as ds:
+        assert list(ds.gains.values) == ["P0", "P4"]
+        assert float(ds.Kpb.sel(gains="P4")) == 2.5
+        assert np.all(ds.area.sel(gains="P4").values > 0)

@@ -1,0 +1,186 @@
+"""Bad configs, interruption and resume, determinism, incremental reruns."""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import time
+from pathlib import Path
+
+import h5py
+import numpy as np
+import pytest
+import xarray as xr
+
+from delaystab.config import ConfigError, check_config
+
+from .conftest import SNAKEMAKE, TINY, copy_workflow, snakemake
+
+pytestmark = pytest.mark.workflow
+
+BAD_CONFIGS = [  # (yaml overlay, key path named in the message)
+    ("area_map:\n  tau_b: {start: -0.1, stop: 0.2, num: 3}\n", "area_map.tau_b.start"),
+    ("area_map:\n  tau_e: [0.05, 0.0]\n", "area_map.tau_e[1]"),
+    ("area_map:\n  tau_e: {start: 0.1, stop: 0.05, num: 3}\n", "area_map.tau_e.stop"),
+    ("area_map:\n  tau_b: {start: 0.1, stop: 0.2, num: 0}\n", "area_map.tau_b.num"),
+    ("area_map:\n  tau_b: {start: 0.1, stop: 0.2, num: 20000}\n", "area_map.tau_b.num"),
+    ("area_map:\n  tau_e: []\n", "area_map.tau_e"),
+    ("area_map:\n  tau_e: [0.05, abc]\n", "area_map.tau_e[1]"),
+    ("area_map:\n  tau_e: [0.05, .nan]\n", "area_map.tau_e[1]"),
+    ("area_map:\n  tau_b: [0.1, .inf]\n", "area_map.tau_b[1]"),
+    ("reflex_gains:\n  P1: [1.8]\n", "reflex_gains.P1"),
+    ("reflex_gains:\n  P1: [1.8, .nan]\n", "reflex_gains.P1[1]"),
+    ("area_map:\n  gains: [P0, P9]\n", "area_map.gains[1]"),
+    ("galerkin:\n  modes: 1\n", "galerkin.modes"),
+    ("galerkin:\n  modes: 14.5\n", "galerkin.modes"),
+    ("area_map:\n  tau_x: [0.1]\n", "area_map.tau_x"),
+    ("galerkn:\n  modes: 14\n", "galerkn"),
+    ("area_map:\n  gains: []\n", "area_map.gains"),
+    ("constants:\n  inertia: 0\n", "constants.inertia"),
+]
+
+
+@pytest.mark.parametrize(("overlay", "key"), BAD_CONFIGS)
+def test_bad_config_fails_before_any_job_naming_the_key(tmp_path, overlay, key):
+    wd = copy_workflow(tmp_path / "repo")
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(overlay)
+    out = snakemake(wd, "-n", "--configfile", str(bad), check=False, timeout=120)
+    assert out.returncode != 0
+    text = out.stdout + out.stderr
+    assert f"config key '{key}'" in text, text[-2000:]
+    assert not (wd / "results").exists()
+
+
+def test_check_config_accepts_the_default_and_tiny_configs():
+    import yaml
+
+    from .conftest import ROOT
+
+    base = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
+    check_config(base)
+    with pytest.raises(ConfigError, match="area_map.chunk_size"):
+        check_config({**base, "area_map": {**base["area_map"], "chunk_size": 0}})
+
+
+def _maps(wd: Path) -> dict[str, np.ndarray]:
+    out = {}
+    for path in sorted((wd / "results" / "area_map").glob("*/chunk_*.h5")):
+        with h5py.File(path, "r") as f:
+            for key in ("spectral_abscissa", "area", "area_grid", "frequency"):
+                out[f"{path.parent.name}/{path.name}/{key}"] = f[key][()]
+    with xr.open_dataset(wd / "results" / "areas.nc", engine="h5netcdf") as ds:
+        for key in ("area", "area_grid", "log10_area", "health"):
+            out[f"areas/{key}"] = ds[key].values
+    return out
+
+
+def _assert_identical(a: dict, b: dict) -> None:
+    assert a.keys() == b.keys()
+    for k in a:
+        assert np.array_equal(a[k], b[k], equal_nan=True), k
+
+
+@pytest.fixture(scope="module")
+def serial_run(tmp_path_factory) -> Path:
+    wd = copy_workflow(tmp_path_factory.mktemp("serial") / "repo")
+    snakemake(wd, "-j1", "results/areas.nc", "--configfile", str(TINY))
+    return wd
+
+
+def test_j1_and_j2_agree_bit_for_bit(serial_run, tiny_run):
+    _assert_identical(_maps(serial_run), _maps(tiny_run))
+
+
+def test_sigkill_midway_then_resume_is_bit_identical(tmp_path, serial_run):
+    wd = copy_workflow(tmp_path / "repo")
+    cmd = [*SNAKEMAKE, "-j1", "results/areas.nc", "--configfile", str(TINY)]
+    proc = subprocess.Popen(
+        cmd,
+        cwd=wd,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+        start_new_session=True,
+        env={**os.environ, "MPLBACKEND": "Agg"},
+    )
+    chunks = wd / "results" / "area_map"
+    logs = wd / "logs" / "area_map"
+    deadline = time.monotonic() + 300
+    killed_while_running = False
+    try:
+        while time.monotonic() < deadline and proc.poll() is None:
+            done = list(chunks.glob("*/chunk_*.h5"))
+            started = list(logs.glob("*/chunk_*.log"))
+            if done and len(started) > len(done):
+                os.killpg(proc.pid, signal.SIGKILL)
+                killed_while_running = True
+                break
+            time.sleep(0.05)
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+        proc.wait()
+    assert killed_while_running, "the run ended before it could be killed"
+    # whatever is on disk is complete: every chunk file opens
+    for path in chunks.glob("*/chunk_*.h5"):
+        with h5py.File(path, "r") as f:
+            assert "spectral_abscissa" in f
+    assert not (wd / "results" / "areas.nc").exists()
+    # the documented resume: unlock, then the same command again
+    snakemake(wd, "--unlock", "--configfile", str(TINY))
+    snakemake(
+        wd, "-j1", "results/areas.nc", "--configfile", str(TINY), "--rerun-incomplete"
+    )
+    assert not list((wd / "results").rglob(".*.tmp"))
+    _assert_identical(_maps(wd), _maps(serial_run))
+
+
+def test_changing_one_gain_set_reruns_only_its_jobs(tiny_run, tmp_path):
+    changed = tmp_path / "changed.yaml"
+    changed.write_text(TINY.read_text() + "\nreflex_gains:\n  P2: [3.4, 1.6]\n")
+    out = snakemake(tiny_run, "-n", "--configfile", str(changed))
+    text = out.stdout + out.stderr
+    jobs = [line.strip() for line in text.splitlines() if "wildcards:" in line]
+    chunk_jobs = [j for j in jobs if "chunk=" in j]
+    assert chunk_jobs and all("gains=P2" in j for j in chunk_jobs), jobs
+    assert "aggregate_areas" in text
+    unchanged = snakemake(tiny_run, "-n", "--configfile", str(TINY))
+    assert "Nothing to be done" in unchanged.stdout + unchanged.stderr
+
+
+def test_adding_a_gain_set_runs_only_the_new_chunks(tiny_run, tmp_path):
+    added = tmp_path / "added.yaml"
+    added.write_text(
+        TINY.read_text().replace("gains: [P0, P2]", "gains: [P0, P2, P5]")
+        + "\nreflex_gains:\n  P5: [2.4, 0.8]\n"
+    )
+    out = snakemake(tiny_run, "-n", "--configfile", str(added))
+    jobs = [
+        line.strip()
+        for line in (out.stdout + out.stderr).splitlines()
+        if "wildcards:" in line and "chunk=" in line
+    ]
+    assert jobs and all("gains=P5" in j for j in jobs), jobs
+
+
+def test_health_tolerances_are_enforced_with_a_warning(tiny_run, tmp_path):
+    import shutil
+
+    wd = tmp_path / "repo"
+    shutil.copytree(tiny_run, wd, symlinks=True)
+    strict = tmp_path / "strict.yaml"
+    strict.write_text("health:\n  max_area_disagreement: 0.0\n")
+    out = snakemake(
+        wd, "-j1", "results/areas.nc", "--configfile", str(TINY), str(strict)
+    )
+    text = out.stdout + out.stderr
+    assert "WARNING numerical health: gains=P0 tau_b=0.15 tau_e=0.06" in text
+    with xr.open_dataset(wd / "results" / "areas.nc", engine="h5netcdf") as ds:
+        nonempty = ds.area.values > 0
+        assert np.all(ds.health.values[nonempty] & 8)
+        assert np.all(ds.health.values[~nonempty] == 0)
+    rows = (wd / "results" / "tables" / "health.csv").read_text().splitlines()
+    assert len(rows) == 1 + int(nonempty.sum())
+    # only the aggregate reran: the chunk files are untouched
+    assert "area_map_chunk" not in text
