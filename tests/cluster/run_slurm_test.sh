@@ -149,15 +149,21 @@ log "$(slurmd -V), $(munged -V 2>&1 | cut -d" " -f1)"
 TMP=$(mktemp -d -t slurm-test.XXXXXX)
 mkdir -p "$TMP/state" "$TMP/spool" "$TMP/run" "$TMP/log"
 STARTED_PIDS=()   # daemons this script started, stopped by the trap
+SLURMCTLD_PID=
+CHILD_PID=        # the running `timeout snakemake ...`, if any
+
+alive() { [ -n "$1" ] && kill -0 "$1" 2>/dev/null; }
 
 cleanup() {
     local rc=$?
     set +e
-    if [ ${#STARTED_PIDS[@]} -gt 0 ] && command -v scancel >/dev/null; then
-        # Jobs' slurmstepd processes outlive slurmd: cancel them first.
-        scancel --quiet --full --user=root 2>/dev/null
+    trap - INT TERM
+    if alive "$SLURMCTLD_PID"; then
+        # Cancel what is left of our jobs while our slurmctld still runs
+        # (timeouts: a client command retries for long if it cannot connect).
+        timeout 10 scancel --quiet --full --user=root 2>/dev/null
         for _ in $(seq 20); do
-            [ -z "$(squeue --noheader --states=PENDING,RUNNING,COMPLETING 2>/dev/null)" ] && break
+            [ -z "$(timeout 5 squeue --noheader --states=PENDING,RUNNING,COMPLETING 2>/dev/null)" ] && break
             sleep 0.5
         done
     fi
@@ -166,9 +172,19 @@ cleanup() {
     for ((i = ${#STARTED_PIDS[@]} - 1; i >= 0; i--)); do
         pid=${STARTED_PIDS[i]}
         kill -TERM "$pid" 2>/dev/null || continue
-        for _ in $(seq 50); do kill -0 "$pid" 2>/dev/null || break; sleep 0.2; done
+        for _ in $(seq 50); do alive "$pid" || break; sleep 0.2; done
         kill -KILL "$pid" 2>/dev/null && log "daemon $pid had to be killed"
         wait "$pid" 2>/dev/null
+    done
+    # Last resort: job step daemons (slurmstepd) of our slurmd outlive it.
+    # They are ours if they carry our SLURM_CONF (inherited from our slurmd).
+    local env_file
+    for env_file in /proc/[0-9]*/environ; do
+        pid=${env_file#/proc/}; pid=${pid%/environ}
+        [ "$(cat "/proc/$pid/comm" 2>/dev/null)" = slurmstepd ] || continue
+        if tr '\0' '\n' <"$env_file" 2>/dev/null | grep -qxF "SLURM_CONF=${SLURM_CONF:-unset}"; then
+            kill -KILL "$pid" 2>/dev/null && log "killed leftover slurmstepd $pid"
+        fi
     done
     if [ "$rc" -ne 0 ] && [ "$SUMMARY_PRINTED" = 0 ]; then
         show_logs
@@ -181,9 +197,35 @@ cleanup() {
     fi
     exit "$rc"
 }
+on_signal() {  # Ctrl-C / kill: stop snakemake with SIGINT (it ignores TERM)
+    set +e
+    trap - INT TERM
+    if alive "$CHILD_PID"; then
+        log "interrupted: stopping snakemake (SIGINT), it cancels its SLURM jobs"
+        kill -INT "$CHILD_PID" 2>/dev/null
+        for _ in $(seq 120); do alive "$CHILD_PID" || break; sleep 0.5; done
+        kill -KILL "$CHILD_PID" 2>/dev/null
+    fi
+    exit "$1"
+}
 trap cleanup EXIT
-trap 'exit 130' INT
-trap 'exit 143' TERM
+trap 'on_signal 130' INT
+trap 'on_signal 143' TERM
+
+# run_snakemake LOG TIMEOUT DIR ARGS...: snakemake in DIR, bounded by
+# `timeout` (SIGINT, as snakemake ignores SIGTERM; SIGKILL 30 s later).
+# Runs in the background and is waited for, so that a signal to this
+# script reaches on_signal at once. timeout puts snakemake into its own
+# process group, so a terminal's Ctrl-C reaches it only through on_signal.
+run_snakemake() {
+    local logfile=$1 limit=$2 dir=$3 rc=0
+    shift 3
+    (cd "$dir" && exec timeout -s INT -k 30 "$limit" snakemake "$@") >"$logfile" 2>&1 &
+    CHILD_PID=$!
+    wait "$CHILD_PID" || rc=$?
+    CHILD_PID=
+    return "$rc"
+}
 
 # --------------------------------------------------------- slurm.conf --
 # Hardware as slurmd sees it, e.g.
@@ -286,19 +328,23 @@ else
     fi
     chown munge:munge /etc/munge/munge.key
     chmod 0400 /etc/munge/munge.key
-    # --foreground so that $! is munged itself; setpriv execs (no wrapper).
-    setpriv --reuid=munge --regid=munge --init-groups \
-        munged --foreground --force >"$TMP/log/munged.log" 2>&1 &
+    # Daemons run in the foreground (-D, --foreground) so that $! is the
+    # daemon itself (setsid and setpriv exec, no wrapper process), and in
+    # their own session so that a Ctrl-C on the terminal does not kill them
+    # before snakemake has cancelled its jobs.
+    setsid setpriv --reuid=munge --regid=munge --init-groups \
+        munged --foreground --force >"$TMP/log/munged.log" 2>&1 </dev/null &
     STARTED_PIDS+=($!)
     wait_for 20 munged munge_works
     log "started munged (pid ${STARTED_PIDS[-1]})"
 fi
 
-slurmctld -D -i -f "$SLURM_CONF" >"$TMP/log/slurmctld.out" 2>&1 &
+setsid slurmctld -D -i -f "$SLURM_CONF" >"$TMP/log/slurmctld.out" 2>&1 </dev/null &
+SLURMCTLD_PID=$!
 STARTED_PIDS+=($!)
 log "started slurmctld (pid $!)"
 wait_for "$DAEMON_START_TIMEOUT" slurmctld scontrol ping
-slurmd -D -N localhost -f "$SLURM_CONF" >"$TMP/log/slurmd.out" 2>&1 &
+setsid slurmd -D -N localhost -f "$SLURM_CONF" >"$TMP/log/slurmd.out" 2>&1 </dev/null &
 STARTED_PIDS+=($!)
 log "started slurmd (pid $!)"
 node_idle() { [ "$(sinfo --noheader --nodes=localhost --format=%t)" = idle ]; }
@@ -337,13 +383,13 @@ SLURM_LOG="$TMP/log/snakemake-slurm.log"
 log "SLURM run: snakemake --profile profiles/slurm --configfile $CONFIG_ARG (timeout ${SLURM_RUN_TIMEOUT}s)"
 slurm_rc=0
 # shellcheck disable=SC2086  # SNAKEMAKE_EXTRA_ARGS is a word list
-(cd "$SLURM_DIR" && timeout -s INT -k 30 "$SLURM_RUN_TIMEOUT" \
-    snakemake --profile profiles/slurm --configfile "$CONFIG_ARG" \
+run_snakemake "$SLURM_LOG" "$SLURM_RUN_TIMEOUT" "$SLURM_DIR" \
+    --profile profiles/slurm --configfile "$CONFIG_ARG" \
     --slurm-status-command "$STATUS_COMMAND" \
     --slurm-init-seconds-before-status-checks "$FIRST_STATUS_CHECK" \
     --slurm-logdir "$TMP/log/slurm-jobs" --slurm-keep-successful-logs \
-    $SNAKEMAKE_EXTRA_ARGS) >"$SLURM_LOG" 2>&1 || slurm_rc=$?
-if [ "$slurm_rc" -eq 124 ] || [ "$slurm_rc" -eq 137 ]; then
+    $SNAKEMAKE_EXTRA_ARGS || slurm_rc=$?
+if [ "$slurm_rc" -eq 124 ] || [ "$slurm_rc" -eq 137 ]; then  # timeout's codes
     fail "SLURM run timed out after ${SLURM_RUN_TIMEOUT}s (see $(basename "$SLURM_LOG"))"
 elif [ "$slurm_rc" -ne 0 ]; then
     fail "SLURM run exited with $slurm_rc (see $(basename "$SLURM_LOG"))"
@@ -380,9 +426,9 @@ LOCAL_LOG="$TMP/log/snakemake-local.log"
 log "local run: snakemake --profile profiles/local --cores 2 --configfile $CONFIG_ARG (timeout ${LOCAL_RUN_TIMEOUT}s)"
 local_rc=0
 # shellcheck disable=SC2086
-(cd "$LOCAL_DIR" && timeout -s INT -k 30 "$LOCAL_RUN_TIMEOUT" \
-    snakemake --profile profiles/local --cores 2 --configfile "$CONFIG_ARG" \
-    $SNAKEMAKE_EXTRA_ARGS) >"$LOCAL_LOG" 2>&1 || local_rc=$?
+run_snakemake "$LOCAL_LOG" "$LOCAL_RUN_TIMEOUT" "$LOCAL_DIR" \
+    --profile profiles/local --cores 2 --configfile "$CONFIG_ARG" \
+    $SNAKEMAKE_EXTRA_ARGS || local_rc=$?
 log "local run finished (exit $local_rc)"
 [ "$local_rc" -eq 0 ] || die "local run exited with $local_rc"
 
