@@ -6,14 +6,15 @@ BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 JOBS   ?= 2
 
-.PHONY: setup reproduce test test-fast lint format bench clean-results
+.PHONY: setup reproduce test test-fast test-slurm test-slurm-demo lint format bench \
+	clean-results
 
 setup: $(STAMP)
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
-	$(BIN)/python -m pip install --quiet -e '.[test]'
+	$(BIN)/python -m pip install --quiet -e '.[test,slurm]'
 	touch $(STAMP)
 
 reproduce: $(STAMP)
@@ -37,3 +38,12 @@ bench: $(STAMP)
 
 clean-results:
 	rm -rf results .snakemake/incomplete
+
+# End-to-end test on a real single-node SLURM (needs root and apt; see
+# tests/cluster/README.md).
+test-slurm: $(STAMP)
+	bash tests/cluster/run_slurm_test.sh
+
+# Same harness against tests/cluster/demo/ (a self-contained smoke test).
+test-slurm-demo: $(STAMP)
+	bash tests/cluster/run_slurm_test.sh --demo

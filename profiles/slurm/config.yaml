@@ -26,6 +26,11 @@ default-resources:
   # Do NOT set cpus_per_task here: it would override every rule's `threads`.
   # The plugin requests `--cpus-per-task=<threads>` for each rule.
 
+# Threads per job of the expensive rule: a job runs this many worker threads over
+# its combinations (results do not depend on it, bit for bit).
+set-threads:
+  area_map_chunk: 2
+
 # Per-rule resources where they differ from the defaults above.
 set-resources:
   # The expensive per-chunk rule (threads: 2 in the workflow). Each job

@@ -60,7 +60,7 @@ def test_check_config_accepts_the_default_and_tiny_configs():
 
     base = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
     check_config(base)
-    with pytest.raises(ConfigError, match="area_map.chunk_size"):
+    with pytest.raises(ConfigError, match=r"area_map\.chunk_size"):
         check_config({**base, "area_map": {**base["area_map"], "chunk_size": 0}})
 
 
