@@ -83,9 +83,13 @@ def test_vectorized_equals_the_per_point_loop(rng):
     kpe = rng.uniform(0, 3000, 150)
     kde = rng.uniform(0, 500, 150)
     dde = assisted_model(2.13, 0.69, 0.2, kpe, kde, 0.08)
-    vec = rightmost(dde, 14, polish=False).root
+    vec = rightmost(dde, 14, polish=False, method="eig").root
     loop = rightmost_loop(dde, 14)
     np.testing.assert_allclose(vec, loop, rtol=0, atol=1e-12)
+    # the fast path's eigenvalues come from other (smaller) matrices: equal to
+    # rounding, not bitwise
+    fast = rightmost(dde, 14, polish=False, method="fast").root
+    np.testing.assert_allclose(fast, loop, rtol=1e-10, atol=1e-10)
 
 
 def test_k_rightmost_roots_are_sorted_and_exact():
