@@ -42,6 +42,36 @@ def _expanded(dde: LinearDDE, extra: int):
     return ex(dde.c0, 0), ex(dde.c1, 0), ex(dde.P, 1), ex(dde.D, 1), ex(dde.A, 1)
 
 
+class _Coeffs:
+    """The coefficients of a flat batch without :class:`LinearDDE`'s validation.
+
+    Internal: cheap re-indexing inside loops (the refinement of
+    :func:`count_roots_right_of`); :func:`characteristic` and :func:`_scale` accept
+    it in place of a :class:`LinearDDE`.
+    """
+
+    __slots__ = ("A", "D", "P", "c0", "c1", "delays", "shape")
+
+    def __init__(self, c0, c1, P, D, A, delays) -> None:
+        self.c0, self.c1, self.P, self.D, self.A = c0, c1, P, D, A
+        self.delays = delays
+        self.shape = c0.shape
+
+    @classmethod
+    def of(cls, dde: LinearDDE) -> _Coeffs:
+        return cls(dde.c0, dde.c1, dde.P, dde.D, dde.A, dde.delays)
+
+    def take(self, idx: np.ndarray) -> _Coeffs:
+        return _Coeffs(
+            self.c0[idx],
+            self.c1[idx],
+            self.P[idx],
+            self.D[idx],
+            self.A[idx],
+            self.delays,
+        )
+
+
 def _extra_axes(dde: LinearDDE, lam: np.ndarray) -> int:
     """How many evaluation axes ``lam`` has after the batch axes."""
     return max(lam.ndim - len(dde.shape), 0)
@@ -232,11 +262,98 @@ def count_roots_right_of(
     flat = dde.ravel()
     R, _ = _semicircle_radius(flat, sigma)
     out = np.full(flat.size, -1, dtype=int)
-    ok = np.isfinite(R)
+    ok = np.flatnonzero(np.isfinite(R))
     taus = np.asarray(dde.delays)
-    for i in np.flatnonzero(ok):
-        out[i] = _count_one(flat[i], sigma, float(R[i]), taus, max_step, max_refine)
+    if ok.size:
+        out[ok] = _count_batch(
+            flat[ok], float(sigma), R[ok], taus, max_step, max_refine
+        )
     return out.reshape(dde.shape)
+
+
+#: Samples per vectorized block of :func:`count_roots_right_of` (bounds memory).
+COUNT_BLOCK = 1 << 18
+
+
+def _count_batch(
+    flat: LinearDDE,
+    sigma: float,
+    R: np.ndarray,
+    taus: np.ndarray,
+    max_step: float,
+    max_refine: int,
+) -> np.ndarray:
+    """:func:`_count_one` for a flat batch at once (same samples, same rules).
+
+    Points are grouped into blocks of at most :data:`COUNT_BLOCK` samples; within a
+    block every point has its own samples ``ω_j = j R / n`` (shorter rows padded
+    with their last sample, whose phase increments are 0). Intervals whose phase
+    increment exceeds π/4 are bisected for the whole block together, level by
+    level, as :func:`_refined_increment` does one by one.
+    """
+    tmax = float(taus.max())
+    nsamp = np.ceil(R * tmax / max_step).astype(int) + 64
+    out = np.full(flat.size, -1, dtype=int)
+    order = np.argsort(nsamp, kind="stable")
+    start = 0
+    while start < order.size:
+        stop = start + 1
+        while stop < order.size and (stop + 1 - start) * (
+            nsamp[order[stop]] + 1
+        ) <= max(COUNT_BLOCK, nsamp[order[start]] + 1):
+            stop += 1
+        idx = order[start:stop]
+        out[idx] = _count_block(flat[idx], sigma, R[idx], nsamp[idx], max_refine)
+        start = stop
+    return out
+
+
+def _count_block(
+    sub: LinearDDE, sigma: float, R: np.ndarray, n: np.ndarray, max_refine: int
+) -> np.ndarray:
+    coeffs = _Coeffs.of(sub)
+    j = np.arange(int(n.max()) + 1)
+    # linspace(0, R, n + 1) per row, padded with R
+    w = np.where(j >= n[:, None], R[:, None], j * (R / n)[:, None])
+    f = characteristic(sub, sigma + 1j * w)
+    on_line = np.any(np.abs(f) <= 1e-12 * _scale(sub, sigma + 1j * w), axis=-1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        dphi = np.angle(f[:, 1:] / f[:, :-1])
+    bad = np.abs(dphi) > np.pi / 4
+    bad &= ~on_line[:, None]
+    total = np.sum(np.where(bad, 0.0, dphi), axis=-1)
+    pi, ji = np.nonzero(bad)
+    w0, w1 = w[pi, ji], w[pi, ji + 1]
+    f0, f1 = f[pi, ji], f[pi, ji + 1]
+    depth = max_refine
+    while pi.size:
+        if depth == 0:
+            total[pi] = np.nan
+            break
+        wm = 0.5 * (w0 + w1)
+        part = coeffs.take(pi)
+        lam_m = sigma + 1j * wm
+        fm = characteristic(part, lam_m)
+        zero = np.abs(fm) <= 1e-14 * _scale(part, lam_m)
+        total[pi[zero]] = np.nan
+        keep = ~zero
+        pi, w0, w1, wm, f0, f1, fm = (a[keep] for a in (pi, w0, w1, wm, f0, f1, fm))
+        dl = np.angle(fm / f0)
+        dr = np.angle(f1 / fm)
+        gl, gr = np.abs(dl) <= np.pi / 4, np.abs(dr) <= np.pi / 4
+        np.add.at(total, pi[gl], dl[gl])
+        np.add.at(total, pi[gr], dr[gr])
+        pi = np.concatenate([pi[~gl], pi[~gr]])
+        w0, w1 = np.concatenate([w0[~gl], wm[~gr]]), np.concatenate([wm[~gl], w1[~gr]])
+        f0, f1 = np.concatenate([f0[~gl], fm[~gr]]), np.concatenate([fm[~gl], f1[~gr]])
+        depth -= 1
+    lam_end = sigma + 1j * R
+    bracket = characteristic(sub, lam_end) / -(lam_end**2)
+    value = (2.0 * np.angle(lam_end) + np.angle(bracket) - total) / np.pi
+    with np.errstate(invalid="ignore"):
+        count = np.round(value)
+        good = np.isfinite(value) & (np.abs(value - count) <= 1e-3) & ~on_line
+    return np.where(good, count, -1).astype(int)
 
 
 def _count_one(

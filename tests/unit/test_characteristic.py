@@ -83,3 +83,42 @@ def test_root_count_agrees_with_dense_newton_on_delay_equations():
     n_pairs = sum(2 if im > 0 else 1 for _, im in distinct)
     assert n_pairs >= 2
     assert count_roots_right_of(dde, 0.0) == n_pairs
+
+
+def _count_per_point(dde, sigma):
+    """The per-point implementation (one equation at a time), as reference."""
+    from delaystab.characteristic import _count_one, _semicircle_radius
+
+    flat = dde.ravel()
+    R, _ = _semicircle_radius(flat, sigma)
+    out = np.full(flat.size, -1)
+    taus = np.asarray(dde.delays)
+    for i in np.flatnonzero(np.isfinite(R)):
+        out[i] = _count_one(flat[i], sigma, float(R[i]), taus, 0.05, 40)
+    return out.reshape(dde.shape)
+
+
+def test_vectorized_root_count_equals_the_per_point_count(rng, monkeypatch):
+    import delaystab.characteristic as ch
+
+    kpe = rng.uniform(0, 3000, 150)
+    kde = rng.uniform(0, 500, 150)
+    batches = [
+        assisted_model(
+            rng.uniform(1, 4, 150), rng.uniform(0.2, 1.8, 150), 0.2, kpe, kde, 0.08
+        ),
+        pendulum_pda(rng.uniform(1000, 4000, 60), rng.uniform(0, 900, 60), 54.0, 0.2),
+        LinearDDE([5.0, 4.0], 0.0, (0.2,), P=[[5.0], [3.0]]),  # root at 0: -1
+        pendulum_pda(3528.0, 600.0, 70.0, 0.2),  # |A| > 1: -1
+    ]
+    for dde in batches:
+        for sigma in (0.0, -1.5, 1.0):
+            expected = _count_per_point(dde, sigma)
+            np.testing.assert_array_equal(count_roots_right_of(dde, sigma), expected)
+    # blocks of a few samples give the same counts
+    monkeypatch.setattr(ch, "COUNT_BLOCK", 1000)
+    dde = batches[0]
+    np.testing.assert_array_equal(
+        count_roots_right_of(dde, 0.0), _count_per_point(dde, 0.0)
+    )
+    assert count_roots_right_of(dde[:0], 0.0).shape == (0,)
