@@ -52,6 +52,25 @@ def _nonnegative(text: str) -> float:
     return value
 
 
+def _fraction(text: str) -> float:
+    value = _float(text)
+    if not 0 < value < 1:
+        raise argparse.ArgumentTypeError(f"must be in (0, 1), got {text!r}")
+    return value
+
+
+def _count(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"expected an integer >= 2, got {text!r}"
+        ) from None
+    if value < 2:
+        raise argparse.ArgumentTypeError(f"must be an integer >= 2, got {text!r}")
+    return value
+
+
 def _modes(text: str) -> int:
     try:
         value = int(text)
@@ -181,6 +200,97 @@ def _cmd_bench(args: argparse.Namespace) -> int:
     out = benchmark_chart(n=args.grid, modes=args.modes, loop_points=args.loop_points)
     text = "\n".join(f"{k:>28}: {v}" for k, v in out.items())
     _emit(args, out, text)
+    return 0
+
+
+def _cmd_area(args: argparse.Namespace) -> int:
+    from .regions import exoskeleton_region
+
+    r = exoskeleton_region(
+        args.kpb, args.kdb, args.tau_b, args.tau_e, window=args.window, rtol=args.rtol
+    )
+    payload = {
+        "area": float(r.area),
+        "error_estimate": float(r.error_estimate),
+        "window": r.window,
+        "empty": bool(r.empty),
+        "bbox": [float(b) for b in r.bbox],
+        "units": "N2 m2 s rad-2",
+    }
+    if r.empty:
+        text = f"no stable exoskeleton gains in the {r.window} window: area 0"
+    else:
+        text = (
+            f"stable area ({r.window}) = {r.area:.10g} N^2 m^2 s/rad^2 "
+            f"(error estimate {r.error_estimate:.2g}); "
+            f"K_pe in [{r.bbox[0]:.6g}, {r.bbox[1]:.6g}], "
+            f"K_de in [{r.bbox[2]:.6g}, {r.bbox[3]:.6g}]"
+        )
+    _emit(args, payload, text)
+    return 0
+
+
+def _cmd_tau_e_max(args: argparse.Namespace) -> int:
+    from .regions import tau_e_max
+
+    if not args.tau_min < args.tau_max:
+        raise _UsageError(
+            f"--tau-min ({args.tau_min:g}) must be smaller than --tau-max "
+            f"({args.tau_max:g})"
+        )
+    r = tau_e_max(
+        args.kpb,
+        args.kdb,
+        args.tau_b,
+        tau_range=(args.tau_min, args.tau_max),
+        tol=args.tol,
+        scan_points=args.scan_points,
+    )
+    payload = {
+        "tau_e_max": r.tau_e_max,
+        "intervals": [[a, b] for a, b in r.intervals],
+        "tol": r.tol,
+        "tau_range": list(r.tau_range),
+    }
+    spans = ", ".join(f"({a:.6g}, {b:.6g}]" for a, b in r.intervals) or "none"
+    if r.tau_e_max is None:
+        head = f"stabilizable for every tau_e up to {r.tau_range[1]:g} s"
+    else:
+        head = f"tau_e* = {r.tau_e_max:.6f} s (+- {r.tol / 2:.1g} s)"
+    _emit(args, payload, f"{head}; stabilizable tau_e intervals: {spans}")
+    return 0
+
+
+def _cmd_boundary(args: argparse.Namespace) -> int:
+    from .boundary_data import region_dataset
+    from .charts import write_netcdf
+    from .regions import exoskeleton_region
+
+    r = exoskeleton_region(
+        args.kpb, args.kdb, args.tau_b, args.tau_e, window=args.window
+    )
+    ds = region_dataset(
+        r,
+        model="assisted (Sharafi & Uchida 2023, eq. 27)",
+        Kpb_bar=float(args.kpb),
+        Kdb_bar=float(args.kdb),
+        tau_b=float(args.tau_b),
+        tau_e=float(args.tau_e),
+    )
+    write_netcdf(ds, args.out)
+    payload = {
+        "out": str(args.out),
+        "branches": int(ds.sizes["branch"]),
+        "points": int(ds.sizes["point"]),
+        "area": float(r.area),
+        "window": r.window,
+    }
+    _emit(
+        args,
+        payload,
+        f"wrote {args.out}: {payload['branches']} branch piece(s), "
+        f"{payload['points']} points, stable area {r.area:.8g}",
+    )
     return 0
 
 
@@ -329,6 +439,95 @@ def build_parser() -> argparse.ArgumentParser:
     )
     _add_common(p)
     p.set_defaults(func=_cmd_bench)
+
+    def _exo_delay(p: argparse.ArgumentParser) -> None:
+        p.add_argument(
+            "--tau-e",
+            type=_positive,
+            required=True,
+            metavar="S",
+            help="exoskeleton delay tau_e in s (> 0)",
+        )
+
+    def _window(p: argparse.ArgumentParser) -> None:
+        p.add_argument(
+            "--window",
+            choices=("first-quadrant", "plane"),
+            default="first-quadrant",
+            help="K_pe, K_de >= 0 (as the paper's Fig. 7; default) or the whole plane",
+        )
+
+    p = sub.add_parser(
+        "area",
+        help="exact area of the stable (K_pe, K_de) set",
+        description="Exact area of the set of stabilizing exoskeleton gains "
+        "(closed-form boundary, faces classified by the argument principle), in "
+        "N^2 m^2 s/rad^2, with its error estimate.",
+    )
+    _add_reflex(p)
+    _exo_delay(p)
+    _window(p)
+    p.add_argument(
+        "--rtol",
+        type=_fraction,
+        default=1e-6,
+        metavar="R",
+        help="target relative error of the area (default 1e-6)",
+    )
+    _add_common(p, modes=False)
+    p.set_defaults(func=_cmd_area)
+
+    p = sub.add_parser(
+        "tau-e-max",
+        help="largest tolerable exoskeleton delay",
+        description="End of the stabilizable exoskeleton-delay interval that "
+        "starts at small tau_e (first quadrant), and every stabilizable interval "
+        "in the scanned range.",
+    )
+    _add_reflex(p)
+    p.add_argument(
+        "--tau-min",
+        type=_positive,
+        default=1e-3,
+        metavar="S",
+        help="start of the tau_e scan in s (default 0.001)",
+    )
+    p.add_argument(
+        "--tau-max",
+        type=_positive,
+        default=1.0,
+        metavar="S",
+        help="end of the tau_e scan in s (default 1)",
+    )
+    p.add_argument(
+        "--tol",
+        type=_positive,
+        default=1e-5,
+        metavar="S",
+        help="bisection tolerance in s (default 1e-5)",
+    )
+    p.add_argument(
+        "--scan-points",
+        type=_count,
+        default=200,
+        metavar="N",
+        help="uniform scan points before bisection (default 200)",
+    )
+    _add_common(p, modes=False)
+    p.set_defaults(func=_cmd_tau_e_max)
+
+    p = sub.add_parser(
+        "boundary",
+        help="closed-form stability boundary as NetCDF",
+        description="D-subdivision curves in the (K_pe, K_de) plane and the "
+        "stable polygons, written as a NetCDF dataset (CF ragged arrays).",
+    )
+    _add_reflex(p)
+    _exo_delay(p)
+    _window(p)
+    p.add_argument("--out", required=True, metavar="FILE.nc", help="output file")
+    _add_common(p, modes=False)
+    p.set_defaults(func=_cmd_boundary)
     return parser
 
 
