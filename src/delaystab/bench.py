@@ -10,7 +10,7 @@ from .galerkin import DEFAULT_MODES
 from .models import assisted_model
 from .stability import rightmost, rightmost_loop
 
-__all__ = ["benchmark_chart"]
+__all__ = ["benchmark_area", "benchmark_chart"]
 
 
 def benchmark_chart(
@@ -62,3 +62,70 @@ def benchmark_chart(
         ),
         "flagged_points": int(pol.flagged.sum()),
     }
+
+
+def benchmark_area(
+    grids: tuple[int, ...] = (50, 100, 200, 400),
+    modes: int = DEFAULT_MODES,
+    gains: tuple[float, float] = (2.13, 0.69),
+    tau_b: float = 0.2,
+    tau_e: float = 0.1,
+    repeats: int = 5,
+) -> dict[str, float]:
+    """Exact area (closed-form boundary) against grid areas at equal accuracy.
+
+    Times :func:`~delaystab.regions.exoskeleton_region` (first quadrant, best of
+    ``repeats``) and, for each ``n`` in ``grids``, the grid method: rightmost roots
+    on an ``n × n`` grid over the stable set's bounding box (given to the grid for
+    free) and :func:`~delaystab.regions.grid_area`. Errors are relative to a
+    reference area from a 100× finer boundary sampling. The grid time needed to
+    match the exact method's own error estimate is extrapolated from the largest
+    grid with error ∝ n⁻² and time ∝ n².
+    """
+    from .regions import exoskeleton_model, exoskeleton_region, grid_area
+    from .regions import stable_region as _stable_region
+
+    exoskeleton_region(*gains, tau_b, tau_e)  # warm-up
+    t_exact = np.inf
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        r = exoskeleton_region(*gains, tau_b, tau_e)
+        t_exact = min(t_exact, time.perf_counter() - t0)
+    dde, term, axes = exoskeleton_model(*gains, tau_b, tau_e)
+    ref = _stable_region(
+        dde, term, window="first-quadrant", axes=axes, chord_tol=2e-8, max_refine=0
+    ).area
+    out: dict[str, float] = {
+        "gains": list(gains),
+        "tau_b": tau_b,
+        "tau_e": tau_e,
+        "exact_area": r.area,
+        "exact_error_estimate_rel": r.relative_error,
+        "exact_error_actual_rel": abs(r.area - ref) / ref,
+        "exact_seconds": round(t_exact, 5),
+    }
+    x0, x1, y0, y1 = r.bbox
+    last = None
+    for n in grids:
+        u = np.linspace(x0, x1, n)
+        v = np.linspace(y0, y1, n)
+        U, V = np.meshgrid(u, v, indexing="ij")
+        t0 = time.perf_counter()
+        m = rightmost(assisted_model(*gains, tau_b, U, V, tau_e), modes)
+        a = grid_area(u, v, m.spectral_abscissa)
+        dt = time.perf_counter() - t0
+        err = abs(a - ref) / ref
+        out[f"grid{n}_seconds"] = round(dt, 3)
+        out[f"grid{n}_error_rel"] = err
+        last = (n, dt, err)
+    n, dt, err = last
+    target = max(r.relative_error, 1e-12)
+    n_eq = n * np.sqrt(err / target)
+    t_eq = dt * (n_eq / n) ** 2
+    out["grid_n_for_equal_accuracy"] = round(float(n_eq))
+    out["grid_seconds_for_equal_accuracy"] = round(float(t_eq), 1)
+    out["speedup_at_equal_accuracy"] = round(float(t_eq / t_exact))
+    n5 = n * np.sqrt(err / 1e-5)
+    out["grid_n_for_1e-5"] = round(float(n5))
+    out["speedup_at_1e-5"] = round(float(dt * (n5 / n) ** 2 / t_exact))
+    return out

@@ -71,6 +71,18 @@ def _count(text: str) -> int:
     return value
 
 
+def _grids(text: str) -> list[int]:
+    try:
+        values = [int(t) for t in text.split(",")]
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"expected comma-separated integers, got {text!r}"
+        ) from None
+    if not values or min(values) < 2 or max(values) > 4000:
+        raise argparse.ArgumentTypeError(f"grid sizes must be in 2..4000, got {text!r}")
+    return values
+
+
 def _modes(text: str) -> int:
     try:
         value = int(text)
@@ -199,6 +211,15 @@ def _cmd_bench(args: argparse.Namespace) -> int:
 
     out = benchmark_chart(n=args.grid, modes=args.modes, loop_points=args.loop_points)
     text = "\n".join(f"{k:>28}: {v}" for k, v in out.items())
+    _emit(args, out, text)
+    return 0
+
+
+def _cmd_bench_area(args: argparse.Namespace) -> int:
+    from .bench import benchmark_area
+
+    out = benchmark_area(grids=tuple(args.grids), modes=args.modes)
+    text = "\n".join(f"{k:>32}: {v}" for k, v in out.items())
     _emit(args, out, text)
     return 0
 
@@ -528,6 +549,23 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", required=True, metavar="FILE.nc", help="output file")
     _add_common(p, modes=False)
     p.set_defaults(func=_cmd_boundary)
+
+    p = sub.add_parser(
+        "bench-area",
+        help="exact area vs grid area: time at equal accuracy",
+        description="Times the exact area (P0, tau_b = 0.2 s, tau_e = 0.1 s, first "
+        "quadrant) and grid areas of rightmost-root maps over the stable set's "
+        "bounding box, and extrapolates the grid time needed for equal accuracy.",
+    )
+    p.add_argument(
+        "--grids",
+        type=_grids,
+        default=[50, 100, 200, 400],
+        metavar="N,N,...",
+        help="grid sizes per axis (default 50,100,200,400)",
+    )
+    _add_common(p)
+    p.set_defaults(func=_cmd_bench_area)
     return parser
 
 

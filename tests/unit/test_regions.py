@@ -64,6 +64,11 @@ SETTINGS = {
     "fig5a-P1-0.1": lambda: _exo(P1, 0.2, 0.1),
     "fig5b-P2-0.071": lambda: _exo(P2, 0.2, 0.071),
     "fig5c-P3-0.1": lambda: _exo(P3, 0.2, 0.1),
+    # Fig. 6: P0 at the extreme reflex and exoskeleton delays of the study
+    "fig6-0.075-0.055": lambda: _exo(P0, 0.075, 0.055),
+    "fig6-0.075-0.124": lambda: _exo(P0, 0.075, 0.124),
+    "fig6-0.256-0.055": lambda: _exo(P0, 0.256, 0.055),
+    "fig6-0.256-0.124": lambda: _exo(P0, 0.256, 0.124),
 }
 
 
