@@ -173,9 +173,9 @@ def test_fig3b_contains_p0_and_not_p1_p2_p3():
         (P0, 0.2, 0.1, 120, 5e-4),
         (P2, 0.2, 0.067, 120, 5e-4),
         (P1, 0.256, 0.124, 120, 5e-4),
-        pytest.param(P0, 0.2, 0.1, 320, 5e-4, marks=pytest.mark.slow),
-        pytest.param(P2, 0.2, 0.067, 320, 5e-4, marks=pytest.mark.slow),
-        pytest.param(P1, 0.256, 0.124, 320, 5e-4, marks=pytest.mark.slow),
+        pytest.param(P0, 0.2, 0.1, 300, 5e-4, marks=pytest.mark.slow),
+        pytest.param(P2, 0.2, 0.067, 300, 5e-4, marks=pytest.mark.slow),
+        pytest.param(P1, 0.256, 0.124, 300, 5e-4, marks=pytest.mark.slow),
     ],
 )
 def test_exact_area_matches_fine_grid_area(gains, tau_b, tau_e, n, rel):
