@@ -6,7 +6,7 @@ BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 JOBS   ?= 2
 
-.PHONY: setup reproduce test test-fast test-slurm test-slurm-demo lint format bench \
+.PHONY: setup reproduce report test test-fast test-slurm test-slurm-demo lint format bench \
 	clean-results
 
 setup: $(STAMP)
@@ -18,7 +18,10 @@ $(STAMP): pyproject.toml
 	touch $(STAMP)
 
 reproduce: $(STAMP)
-	$(BIN)/python -m delaystab table1
+	$(BIN)/snakemake -j$(JOBS)
+
+report: $(STAMP)
+	$(BIN)/snakemake --report results/report.html
 
 test: $(STAMP) lint
 	MPLBACKEND=Agg $(BIN)/python -m pytest

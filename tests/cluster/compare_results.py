@@ -51,6 +51,12 @@ def _normalise(value, file: h5py.File):
     if isinstance(value, h5py.Reference):
         return ("ref", file[value].name if value else None)
     if isinstance(value, np.ndarray):
+        if value.dtype.names:  # compound, e.g. HDF5 REFERENCE_LIST (ref, index)
+            return (
+                "compound",
+                value.shape,
+                [(f, _normalise(value[f], file)) for f in value.dtype.names],
+            )
         if value.dtype.kind == "O" or h5py.check_ref_dtype(value.dtype):
             return (
                 "objarray",
@@ -114,8 +120,7 @@ def compare(path_a: str, path_b: str) -> list[str]:
                     problems.append(f"{name}: attribute {key!r} differs")
     if not problems:
         print(
-            f"compare_results: {n_datasets} datasets identical "
-            f"({path_a} == {path_b})"
+            f"compare_results: {n_datasets} datasets identical ({path_a} == {path_b})"
         )
     return problems
 
