@@ -8,8 +8,8 @@ import h5py
 import numpy as np
 import pytest
 import xarray as xr
-from delaystab.regions import exoskeleton_region
 
+from delaystab.regions import exoskeleton_region
 from delaystab.study import open_boundary, open_margin_map
 
 from .conftest import ROOT, TINY, copy_workflow, snakemake
