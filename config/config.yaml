@@ -31,14 +31,15 @@ area_map:              # the Fig. 7 study: stable area in the (Kpe, Kde) plane
   window: first-quadrant   # first-quadrant (Kpe, Kde >= 0, as the paper) or plane
   resolution: 101          # margin-map points per gain axis (window adapted to the
                            # region found from the closed-form boundary)
-  chunk_size: 25           # (tau_b, tau_e) combinations per job; see README
+  chunk_size: 75           # (tau_b, tau_e) combinations per job; see README
                            # "Running on a cluster" for choosing it
   health_modes_offset: 4   # health check: compare N with N + this at sample points
 
 health:                # tolerances; exceeding one marks the combination unhealthy
   max_residual: 1.0e-6          # |Δ(λ)| at polished rightmost roots (1/s²)
   max_mode_disagreement: 1.0e-6 # |α_N - α_{N+4}| at sampled points (1/s)
-  max_flagged_fraction: 0.05    # share of margin-map points with spurious roots
+  max_unverified_fraction: 0.0  # share of margin-map points whose spurious-root
+                                # flag the argument principle did not clear
   max_area_disagreement: 0.02   # |grid area / exact area - 1|
 
 charts:                # stability charts of Figs. 2-5 (shaded by Re λ_rightmost)
@@ -65,6 +66,9 @@ charts:                # stability charts of Figs. 2-5 (shaded by Re λ_rightmos
 tau_e_max:             # largest tolerable exoskeleton delay against tau_b
   gains: [P0, P1, P2, P3]
   tau_b: {start: 0.075, stop: 0.256, num: 15}
+  scan_points: 100     # tau_e scanned on this many points of [1 ms, 1 s], then every
+                       # change bisected to 1e-5 s; stabilizable intervals shorter
+                       # than the scan step (10 ms) can be missed
 
 figures:
   formats: [png, pdf]

@@ -197,7 +197,9 @@ def check_config(config: Mapping[str, Any]) -> None:
         _integer("area_map.health_modes_offset", a["health_modes_offset"], 1, 32)
     _check_charts(config.get("charts", {}), gains)
     if "tau_e_max" in config:
-        t = _keys("tau_e_max", config["tau_e_max"], {"gains", "tau_b"})
+        t = _keys("tau_e_max", config["tau_e_max"], {"gains", "tau_b", "scan_points"})
+        if "scan_points" in t:
+            _integer("tau_e_max.scan_points", t["scan_points"], 10, 100_000)
         for i, name in enumerate(t.get("gains", [])):
             _gains_name(f"tau_e_max.gains[{i}]", name, gains)
         if "tau_b" in t:
@@ -209,7 +211,7 @@ def check_config(config: Mapping[str, Any]) -> None:
             {
                 "max_residual",
                 "max_mode_disagreement",
-                "max_flagged_fraction",
+                "max_unverified_fraction",
                 "max_area_disagreement",
             },
         )

@@ -106,6 +106,26 @@ class LinearDDE:
         for name, arr in terms.items():
             object.__setattr__(self, name, np.broadcast_to(arr, (*shape, k)))
 
+    @classmethod
+    def _derived(cls, c0, c1, delays, P, D, A) -> LinearDDE:
+        """A batch made from an already validated one (same delays, finite data).
+
+        Skips the validation of :meth:`__init__` (which dominates the cost of the
+        many small batches that indexing, reshaping and shifting create); only
+        broadcasting to the common batch shape is done.
+        """
+        self = object.__new__(cls)
+        shape = np.broadcast_shapes(
+            np.shape(c0), np.shape(c1), P.shape[:-1], D.shape[:-1], A.shape[:-1]
+        )
+        k = len(delays)
+        object.__setattr__(self, "delays", delays)
+        object.__setattr__(self, "c0", np.broadcast_to(c0, shape))
+        object.__setattr__(self, "c1", np.broadcast_to(c1, shape))
+        for name, arr in (("P", P), ("D", D), ("A", A)):
+            object.__setattr__(self, name, np.broadcast_to(arr, (*shape, k)))
+        return self
+
     # ------------------------------------------------------------------ shape
     @property
     def shape(self) -> tuple[int, ...]:
@@ -136,7 +156,7 @@ class LinearDDE:
         if not isinstance(index, tuple):
             index = (index,)
         tail = (*index, slice(None))
-        return LinearDDE(
+        return LinearDDE._derived(
             self.c0[index],
             self.c1[index],
             self.delays,
@@ -150,7 +170,7 @@ class LinearDDE:
         if len(shape) == 1 and isinstance(shape[0], tuple):
             shape = shape[0]
         k = self.n_delays
-        return LinearDDE(
+        return LinearDDE._derived(
             self.c0.reshape(shape),
             self.c1.reshape(shape),
             self.delays,
@@ -164,6 +184,37 @@ class LinearDDE:
         return self.reshape(self.size)
 
     # ------------------------------------------------------------ spectrum
+    def shifted(self, sigma) -> LinearDDE:
+        r"""The equation whose characteristic roots are this one's minus ``sigma``.
+
+        With :math:`\lambda = \mu + \sigma`,
+
+        .. math::
+
+            \Delta(\mu + \sigma) = -\mu^2 + (c_1 - 2\sigma)\mu
+                + (c_0 + c_1\sigma - \sigma^2)
+                - \sum_k \bigl[(P_k + D_k\sigma + A_k\sigma^2)
+                + (D_k + 2A_k\sigma)\mu + A_k\mu^2\bigr]
+                e^{-\sigma\tau_k} e^{-\mu\tau_k},
+
+        again of this form; so counting the roots of the shifted equation in the right
+        half plane counts the roots of this one right of Re λ = σ. ``sigma``
+        broadcasts against the batch shape (one shift per equation allowed).
+        """
+        s = np.asarray(sigma, dtype=float)
+        if not np.all(np.isfinite(s)):
+            raise ValueError("sigma must be finite")
+        sk = s[..., None]
+        e = np.exp(-sk * np.asarray(self.delays))
+        return LinearDDE._derived(
+            self.c0 + self.c1 * s - s**2,
+            self.c1 - 2.0 * s,
+            self.delays,
+            P=(self.P + (self.D + self.A * sk) * sk) * e,
+            D=(self.D + 2.0 * self.A * sk) * e,
+            A=self.A * e,
+        )
+
     def essential_abscissa(self) -> np.ndarray:
         """Upper bound of the real parts of the neutral (essential) root chains.
 

@@ -287,39 +287,43 @@ def _step(axis: np.ndarray) -> float:
 
 def _fig_tau_e_max(inputs, outputs, spec):
     rows = _read_csv(inputs["table"])
-    fig, ax = plt.subplots(figsize=(6.5, 4.5), layout="constrained")
     by: dict[str, list[dict[str, str]]] = {}
     for r in rows:
         by.setdefault(r["gains"], []).append(r)
-    top = 0.0
-    for k, (name, rs) in enumerate(by.items()):
+    series = []
+    for name, rs in by.items():
         tb = np.array([float(r["tau_b_s"]) for r in rs])
         ts = np.array(
             [float(r["tau_e_max_s"]) if r["tau_e_max_s"] else np.nan for r in rs]
         )
-        unb = np.array([r["unbounded"] == "1" for r in rs])
+        series.append((name, tb, ts, np.array([r["unbounded"] == "1" for r in rs])))
+    finite = [float(np.nanmax(ts)) for _, _, ts, _ in series if np.isfinite(ts).any()]
+    top = max(finite) if finite else 0.5
+    band = 0.06 * top  # one row of markers per gain set above the curves
+    fig, ax = plt.subplots(figsize=(6.5, 4.8), layout="constrained")
+    for k, (name, tb, ts, unb) in enumerate(series):
         ax.plot(tb, ts, "o-", color=f"C{k}", label=name)
-        if np.any(np.isfinite(ts)):
-            top = max(top, float(np.nanmax(ts)))
         if unb.any():
-            ax.plot(tb[unb], np.full(unb.sum(), np.nan), "^", color=f"C{k}")
-    ymax = 1.15 * top if top > 0 else 1.0
-    for k, (_name, rs) in enumerate(by.items()):
-        tb = np.array([float(r["tau_b_s"]) for r in rs])
-        unb = np.array([r["unbounded"] == "1" for r in rs])
-        if unb.any():
-            ax.plot(tb[unb], np.full(unb.sum(), ymax * 0.97), "^", color=f"C{k}", ms=7)
-    ax.set_ylim(0, ymax)
+            ax.plot(
+                tb[unb],
+                np.full(unb.sum(), top + band * (k + 1)),
+                "^",
+                color=f"C{k}",
+                ms=6,
+            )
+    ax.axhline(top + 0.5 * band, color="0.6", lw=0.8)
+    ax.set_ylim(0, top + band * (len(series) + 1))
     ax.set_xlabel(r"reflex delay $\tau_b$ (s)")
     ax.set_ylabel(r"largest tolerable exoskeleton delay $\tau_e^*$ (s)")
     ax.set_title(
-        r"$\tau_e^*$: stable set non-empty for all $\tau_e \leq \tau_e^*$"
+        r"$\tau_e^*$: first-quadrant stable set non-empty for all "
+        r"$\tau_e \leq \tau_e^*$"
         "\n"
-        r"(▲ at top: stabilizable for every $\tau_e$ scanned)",
+        r"(▲ above the line: stabilizable for every $\tau_e$ in (0, 1] s)",
         fontsize=10,
     )
     ax.grid(True, alpha=0.3)
-    ax.legend(title="reflex gains")
+    ax.legend(title="reflex gains", loc="center right")
     _save(fig, outputs, spec["dpi"])
 
 

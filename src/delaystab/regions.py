@@ -582,24 +582,37 @@ def exoskeleton_region(
 
 
 # ------------------------------------------------------------ largest delay
-def _quadrant_nonempty(Kpb_bar, Kdb_bar, tau_b, tau_e, constants, rtol) -> bool:
+def _quadrant_nonempty(
+    Kpb_bar, Kdb_bar, tau_b, tau_e, constants, rtol, witness=None
+) -> tuple[bool, tuple[float, float] | None]:
     """Whether the first-quadrant stable set at ``tau_e`` is non-empty.
 
-    Decided on the stable set in the whole plane (a large, well resolved polygon)
-    intersected with the quadrant, rather than on the quadrant's own arrangement:
-    near the end of a stabilizable interval the quadrant's part is a sliver that
-    the plane polygon resolves to its boundary accuracy.
+    A *witness*, a first-quadrant gain point found stable at another delay, is
+    tried first: if the argument-principle count finds no unstable root there at
+    ``tau_e``, the set is non-empty (a proof, not a guess) and no region is built.
+    Otherwise the answer is decided on the stable set in the whole plane (a large,
+    well resolved polygon) intersected with the quadrant, rather than on the
+    quadrant's own arrangement: near the end of a stabilizable interval the
+    quadrant's part is a sliver that the plane polygon resolves to its boundary
+    accuracy. Returns the answer and a witness for the next call.
     """
+    if witness is not None:
+        dde, term, axes = exoskeleton_model(Kpb_bar, Kdb_bar, tau_b, tau_e, constants)
+        if count_unstable(dde, term, axes, *witness) == 0:
+            return True, witness
     r = exoskeleton_region(
         Kpb_bar, Kdb_bar, tau_b, tau_e, window="plane", constants=constants, rtol=rtol
     )
     if r.empty:
-        return False
+        return False, None
     x0, x1, y0, y1 = r.frame
     if x1 <= 0 or y1 <= 0:
-        return False
+        return False, None
     part = r.polygons.intersection(box(0.0, 0.0, x1 + 1.0, y1 + 1.0))
-    return bool(part.area > 1e-13 * (x1 - x0) * (y1 - y0))
+    if not part.area > 1e-13 * (x1 - x0) * (y1 - y0):
+        return False, None
+    inner = part.point_on_surface()
+    return True, (float(inner.x), float(inner.y))
 
 
 def tau_e_max(
@@ -665,8 +678,15 @@ def tau_e_max(
     if scan_points < 2:
         raise ValueError(f"scan_points must be >= 2, got {scan_points}")
 
+    witness: list[tuple[float, float] | None] = [None]
+
     def ok(t: float) -> bool:
-        return _quadrant_nonempty(Kpb_bar, Kdb_bar, tau_b, t, constants, rtol)
+        found, point = _quadrant_nonempty(
+            Kpb_bar, Kdb_bar, tau_b, t, constants, rtol, witness[0]
+        )
+        if point is not None:
+            witness[0] = point
+        return found
 
     taus = np.linspace(lo, hi, int(scan_points))
     flags = [ok(float(t)) for t in taus]

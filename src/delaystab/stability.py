@@ -36,6 +36,7 @@ __all__ = [
     "METHODS",
     "RightmostResult",
     "galerkin_eigenvalues",
+    "missed_roots",
     "rightmost",
     "rightmost_loop",
 ]
@@ -228,3 +229,32 @@ def rightmost_loop(dde: LinearDDE, modes: int = DEFAULT_MODES) -> np.ndarray:
         ev = ev[ev.imag >= 0]
         out[i] = ev[np.argmax(ev.real)]
     return out.reshape(dde.shape)
+
+
+def missed_roots(
+    dde: LinearDDE, result: RightmostResult, mask=None, *, margin: float = 1e-6
+) -> np.ndarray:
+    """Exact roots to the right of each reported rightmost root (argument principle).
+
+    For every equation where ``mask`` is true (default: where ``result.flagged``),
+    count the roots of :math:`\\Delta` with real part above
+    :math:`\\alpha + \\delta`, :math:`\\alpha` the reported spectral abscissa and
+    :math:`\\delta` = ``margin`` · (1 + |α|), with
+    :func:`~delaystab.characteristic.count_roots_right_of` on the shifted equation
+    (:meth:`LinearDDE.shifted`), which needs no Galerkin matrix. 0 confirms the
+    reported root as the rightmost; a positive count means a root was missed;
+    -1 means the count is undetermined (a root on the line). Unchecked
+    equations get 0.
+    """
+    from .characteristic import count_roots_right_of
+
+    mask = result.flagged if mask is None else np.asarray(mask, bool)
+    alpha = result.spectral_abscissa
+    out = np.zeros(dde.shape, dtype=int)
+    check = mask & np.isfinite(alpha)
+    out[mask & ~np.isfinite(alpha)] = -1
+    if np.any(check):
+        sub = dde[check] if dde.shape else dde
+        a = alpha[check]
+        out[check] = count_roots_right_of(sub.shifted(a + margin * (1 + np.abs(a))))
+    return out

@@ -33,7 +33,7 @@ from .charts import GAIN_ATTRS
 from .galerkin import DEFAULT_MODES
 from .models import BodyConstants, assisted_model
 from .provenance import atomic_path, provenance_attrs
-from .stability import rightmost
+from .stability import missed_roots, rightmost
 
 __all__ = [
     "ComboResult",
@@ -60,16 +60,17 @@ class HealthTolerances:
         Largest :math:`|\\Delta(\\lambda)|` at the polished rightmost roots (1/s²).
     max_mode_disagreement : float
         Largest :math:`|\\alpha_N - \\alpha_{N+\\delta}|` at the sampled points (1/s).
-    max_flagged_fraction : float
+    max_unverified_fraction : float
         Largest share of margin-map points whose rightmost Galerkin eigenvalue was
-        spurious.
+        spurious and whose reported root the argument-principle count could not
+        confirm as the rightmost (:func:`delaystab.stability.missed_roots`).
     max_area_disagreement : float
         Largest :math:`|A_{grid}/A_{exact} - 1|` for a non-empty stable set.
     """
 
     max_residual: float = 1e-6
     max_mode_disagreement: float = 1e-6
-    max_flagged_fraction: float = 0.05
+    max_unverified_fraction: float = 0.0
     max_area_disagreement: float = 0.02
 
 
@@ -90,6 +91,7 @@ class ComboResult:
     max_residual: float
     mode_disagreement: float
     flagged_points: int
+    unverified_points: int
     boundary: np.ndarray = field(repr=False)
 
 
@@ -181,6 +183,7 @@ def compute_combination(
         max_residual=float(finite_res.max()) if finite_res.size else 0.0,
         mode_disagreement=float(dis.max()) if dis.size else 0.0,
         flagged_points=int(res.flagged.sum()),
+        unverified_points=int(np.count_nonzero(missed_roots(dde, res))),
         boundary=boundary_polyline(region),
     )
 
@@ -220,6 +223,7 @@ _SCALARS = (
     "max_residual",
     "mode_disagreement",
     "flagged_points",
+    "unverified_points",
 )
 _ARRAYS = ("Kpe", "Kde", "spectral_abscissa", "frequency")
 
@@ -268,6 +272,10 @@ _H5_UNITS = {
         "s-1",
     ),
     "flagged_points": ("margin-map points with a spurious rightmost eigenvalue", "1"),
+    "unverified_points": (
+        "flagged points whose root the argument principle did not confirm",
+        "1",
+    ),
     "Kpe": (GAIN_ATTRS["Kpe"]["long_name"], GAIN_ATTRS["Kpe"]["units"]),
     "Kde": (GAIN_ATTRS["Kde"]["long_name"], GAIN_ATTRS["Kde"]["units"]),
     "spectral_abscissa": ("real part of the rightmost characteristic root", "s-1"),
@@ -294,14 +302,14 @@ def read_chunk(path) -> dict[str, Any]:
 def health_flags(
     ds_like: Mapping[str, np.ndarray], tol: HealthTolerances, resolution: int
 ) -> np.ndarray:
-    """Bit mask of exceeded tolerances: 1 residual, 2 modes, 4 flagged, 8 area."""
+    """Bit mask of exceeded tolerances: 1 residual, 2 modes, 4 unverified, 8 area."""
     flags = np.zeros(np.shape(ds_like["area"]), dtype=np.int8)
     flags |= np.where(ds_like["max_residual"] > tol.max_residual, 1, 0).astype(np.int8)
     flags |= np.where(
         ds_like["mode_disagreement"] > tol.max_mode_disagreement, 2, 0
     ).astype(np.int8)
-    frac = ds_like["flagged_points"] / float(resolution**2)
-    flags |= np.where(frac > tol.max_flagged_fraction, 4, 0).astype(np.int8)
+    frac = ds_like["unverified_points"] / float(resolution**2)
+    flags |= np.where(frac > tol.max_unverified_fraction, 4, 0).astype(np.int8)
     area, grid = ds_like["area"], ds_like["area_grid"]
     with np.errstate(divide="ignore", invalid="ignore"):
         rel = np.where(area > 0, np.abs(grid / area - 1.0), 0.0)
@@ -309,7 +317,9 @@ def health_flags(
     return flags
 
 
-HEALTH_MEANINGS = "polish_residual mode_disagreement flagged_points area_disagreement"
+HEALTH_MEANINGS = (
+    "polish_residual mode_disagreement unverified_points area_disagreement"
+)
 
 
 def aggregate(
@@ -345,6 +355,7 @@ def aggregate(
             "max_residual",
             "mode_disagreement",
             "flagged_points",
+            "unverified_points",
         )
     }
     empty = np.zeros(shape, dtype=bool)
@@ -426,6 +437,15 @@ def aggregate(
                 fields["flagged_points"].astype(np.int64),
                 {
                     "long_name": "margin-map points with spurious rightmost eigenvalue",
+                    "units": "1",
+                },
+            ),
+            "unverified_points": (
+                dims,
+                fields["unverified_points"].astype(np.int64),
+                {
+                    "long_name": "flagged points whose root the argument principle "
+                    "did not confirm as the rightmost",
                     "units": "1",
                 },
             ),

@@ -194,6 +194,7 @@ def run_aggregate(
                     repr(float(ds.max_residual.values[g, i, j])),
                     repr(float(ds.mode_disagreement.values[g, i, j])),
                     int(ds.flagged_points.values[g, i, j]),
+                    int(ds.unverified_points.values[g, i, j]),
                 ]
             )
         write_csv(
@@ -207,6 +208,7 @@ def run_aggregate(
                 "max_residual",
                 "mode_disagreement",
                 "flagged_points",
+                "unverified_points",
             ],
             hrows,
         )
@@ -379,7 +381,13 @@ def run_tau_e_max(spec: Mapping[str, Any], out) -> None:
     unbounded = np.zeros(tbs.size, dtype=np.int8)
     intervals = []
     for i, tb in enumerate(tbs):
-        r = tau_e_max(spec["pair"][0], spec["pair"][1], float(tb), constants=c)
+        r = tau_e_max(
+            spec["pair"][0],
+            spec["pair"][1],
+            float(tb),
+            constants=c,
+            scan_points=int(spec.get("scan_points", 200)),
+        )
         if r.tau_e_max is None:
             unbounded[i] = 1
         else:

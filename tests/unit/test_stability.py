@@ -7,7 +7,12 @@ from delaystab.characteristic import count_roots_right_of, newton_polish
 from delaystab.convergence import galerkin_error
 from delaystab.models import assisted_model, pendulum_pda, reflex_model
 from delaystab.paper import REFLEX_POINTS
-from delaystab.stability import galerkin_eigenvalues, rightmost, rightmost_loop
+from delaystab.stability import (
+    RightmostResult,
+    galerkin_eigenvalues,
+    rightmost,
+    rightmost_loop,
+)
 
 
 def test_p0_is_stable_with_the_printed_rightmost_root():
@@ -139,3 +144,39 @@ def test_spurious_galerkin_roots_are_flagged():
     assert r.flagged
     assert count_roots_right_of(dde, 0.0) == 0
     assert r.stable
+
+
+def test_shifted_equation_moves_every_root_by_sigma(rng):
+    dde = assisted_model(2.13, 0.69, 0.2, 800.0, 120.0, 0.07)
+    roots = rightmost(dde, 14, k=3).roots
+    roots = roots[np.isfinite(roots)]
+    sigma = -0.37
+    sh = dde.shifted(sigma)
+    from delaystab.characteristic import characteristic
+
+    np.testing.assert_allclose(np.abs(characteristic(sh, roots - sigma)), 0, atol=1e-9)
+    # counting the shifted equation in the right half plane = counting right of σ
+    for s in (-3.0, -0.5, 0.0):
+        assert count_roots_right_of(dde.shifted(s), 0.0) == count_roots_right_of(dde, s)
+
+
+def test_missed_roots_confirms_flagged_points_and_catches_a_wrong_root():
+    from delaystab.stability import missed_roots
+
+    dde = assisted_model(2.13, 0.69, 0.2, [0.0, 0.0], [2000.0, 2200.0], 0.01)
+    r = rightmost(dde, 14)
+    assert r.flagged.all()
+    np.testing.assert_array_equal(missed_roots(dde, r), 0)
+    # pretend the second rightmost root had been reported: one pair is missed
+    dde2 = reflex_model(3.5, 1.6, 0.2)
+    r2 = rightmost(dde2, 14, k=2)
+    fake = RightmostResult(
+        r2.galerkin,
+        r2.roots,
+        r2.residual,
+        r2.roots[1],
+        np.array(True),
+        r2.essential,
+        14,
+    )
+    assert missed_roots(dde2, fake) == 2

@@ -29,8 +29,8 @@ def test_dry_run_of_the_default_config_plans_every_output(tmp_path):
     wd = copy_workflow(tmp_path / "repo")
     out = snakemake(wd, "-n", "--quiet", "rules")
     text = out.stdout + out.stderr
-    # 15 x 15 delays in chunks of 25 for 4 gain sets: 9 chunks each
-    assert "area_map_chunk          36" in text
+    # 15 x 15 delays in chunks of 75 for 4 gain sets: 3 chunks each
+    assert "area_map_chunk          12" in text
     for rule in (
         "aggregate_areas",
         "chart",

@@ -9,7 +9,7 @@ FORMATS = config.get("figures", {}).get("formats", ["png", "pdf"])
 AREA = config["area_map"]
 TAU_B = axis_values("area_map.tau_b", AREA["tau_b"])
 TAU_E = axis_values("area_map.tau_e", AREA["tau_e"])
-CHUNK_SIZE = AREA.get("chunk_size", 25)
+CHUNK_SIZE = AREA.get("chunk_size", 75)
 CHUNKS = chunk_combinations(TAU_B, TAU_E, CHUNK_SIZE)
 GAINS = list(AREA["gains"])
 CHART_PANELS = {
@@ -109,6 +109,7 @@ def tau_e_max_spec(wildcards):
         "gains": wildcards.gains,
         "pair": [float(pair[0]), float(pair[1])],
         "tau_b": [float(t) for t in tb],
+        "scan_points": int(TAU_E_MAX.get("scan_points", 100)),
         "constants": dict(config["constants"]),
     }
 

@@ -64,7 +64,7 @@ properties:
       tau_e: {$ref: "#/definitions/axis"}
       window: {enum: [first-quadrant, plane], default: first-quadrant}
       resolution: {type: integer, minimum: 5, maximum: 2001, default: 101}
-      chunk_size: {type: integer, minimum: 1, maximum: 100000, default: 25}
+      chunk_size: {type: integer, minimum: 1, maximum: 100000, default: 75}
       health_modes_offset: {type: integer, minimum: 1, maximum: 32, default: 4}
   health:
     type: object
@@ -72,7 +72,7 @@ properties:
     properties:
       max_residual: {type: number, minimum: 0, default: 1.0e-6}
       max_mode_disagreement: {type: number, minimum: 0, default: 1.0e-6}
-      max_flagged_fraction: {type: number, minimum: 0, default: 0.05}
+      max_unverified_fraction: {type: number, minimum: 0, default: 0.0}
       max_area_disagreement: {type: number, minimum: 0, default: 0.02}
   charts:
     type: object
@@ -103,6 +103,7 @@ properties:
     properties:
       gains: {type: array, items: {type: string}}
       tau_b: {$ref: "#/definitions/axis"}
+      scan_points: {type: integer, minimum: 10, maximum: 100000, default: 100}
   figures:
     type: object
     additionalProperties: false

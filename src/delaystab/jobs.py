@@ -1,4 +1,4 @@
-"""Logging for rule scripts: everything, tracebacks included, goes to one file."""
+"""Runtime set-up of a rule script: its log file and its BLAS threads."""
 
 from __future__ import annotations
 
@@ -8,7 +8,7 @@ import sys
 import traceback
 from collections.abc import Iterator
 
-__all__ = ["log_to"]
+__all__ = ["blas_threads", "log_to"]
 
 logger = logging.getLogger("delaystab")
 
@@ -39,3 +39,17 @@ def log_to(path: str | None) -> Iterator[logging.Logger]:
         logging.getLogger("py.warnings").removeHandler(handler)
         logger.removeHandler(handler)
         handler.close()
+
+
+@contextlib.contextmanager
+def blas_threads(threads: int) -> Iterator[None]:
+    """Run the block with BLAS/OpenMP limited to the job's ``threads``.
+
+    Snakemake gives each job ``threads`` cores; without a limit OpenBLAS would
+    start one thread per core of the machine in every job and the jobs would
+    compete for the same cores.
+    """
+    from threadpoolctl import threadpool_limits
+
+    with threadpool_limits(limits=max(1, int(threads))):
+        yield
