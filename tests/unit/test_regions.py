@@ -463,3 +463,21 @@ def test_cli_bad_arguments_exit_2_naming_the_option(argv, option, capsys):
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1
     assert option in err
+
+
+@pytest.mark.parametrize(
+    ("gains", "tau_b"), [((3.5, 1.6), 0.2), ((3.5, 0.4), 0.2), ((2.13, 0.69), 0.256)]
+)
+def test_witness_shortcut_gives_the_same_answers_as_building_the_region(gains, tau_b):
+    from delaystab.models import BodyConstants
+    from delaystab.regions import _quadrant_nonempty
+
+    c = BodyConstants()
+    witness = None
+    for tau_e in (0.02, 0.05, 0.07, 0.0719, 0.1, 0.3, 0.5, 0.8):
+        with_w, point = _quadrant_nonempty(*gains, tau_b, tau_e, c, 1e-6, witness)
+        without, _ = _quadrant_nonempty(*gains, tau_b, tau_e, c, 1e-6, None)
+        assert with_w == without, tau_e
+        if point is not None:
+            assert point[0] >= 0 and point[1] >= 0
+            witness = point

@@ -57,6 +57,8 @@ def test_tiny_run_produces_the_areas_contract(tiny_run):
             "Kpb",
             "Kdb",
             "gains",
+            "flagged_points",
+            "unverified_points",
         ):
             assert "units" in ds[name].attrs and "long_name" in ds[name].attrs, name
         assert ds.Kpb.dims == ("gains",)
@@ -80,6 +82,8 @@ def test_tiny_run_produces_the_areas_contract(tiny_run):
         assert nonzero.sum() >= 3
         np.testing.assert_allclose(grid[nonzero], area[nonzero], rtol=0.02)
         assert np.all(np.isnan(ds.log10_area.values[~nonzero]))
+        assert np.all(ds.health.values == 0)  # every spurious root was cleared
+        assert np.all(ds.health.values == 0)  # every spurious root was cleared
         # P2 at tau_b = 0.2, tau_e = 0.1 cannot be stabilized (paper: up to 0.071 s)
         assert float(ds.area.sel(gains="P2", tau_b=0.2, tau_e=0.1)) == 0.0
 
@@ -161,3 +165,16 @@ def test_a_config_adding_a_gain_set_runs(tmp_path):
         assert list(ds.gains.values) == ["P0", "P4"]
         assert float(ds.Kpb.sel(gains="P4")) == 2.5
         assert np.all(ds.area.sel(gains="P4").values > 0)
+
+
+def test_report_has_every_figure_with_its_caption(tiny_run):
+    snakemake(tiny_run, "--report", "results/report.html", "--configfile", str(TINY))
+    html = (tiny_run / "results" / "report.html").read_text(errors="replace")
+    for needle in (
+        "fig7.png",
+        "tau_e_max.png",
+        "health.csv",
+        "closed-form (D-subdivision) boundary",
+        "Numerical health",
+    ):
+        assert needle in html, needle

@@ -38,6 +38,8 @@ BAD_CONFIGS = [  # (yaml overlay, key path named in the message)
     ("galerkn:\n  modes: 14\n", "galerkn"),
     ("area_map:\n  gains: []\n", "area_map.gains"),
     ("constants:\n  inertia: 0\n", "constants.inertia"),
+    ("tau_e_max:\n  scan_points: 3\n", "tau_e_max.scan_points"),
+    ("area_map:\n  window: quadrant\n", "area_map.window"),
 ]
 
 
