@@ -8,7 +8,7 @@ import xarray as xr
 from .galerkin import DEFAULT_MODES
 from .models import BodyConstants, assisted_model
 from .provenance import atomic_path, provenance_attrs
-from .stability import rightmost
+from .stability import RightmostResult, rightmost
 
 __all__ = ["exoskeleton_chart", "write_netcdf"]
 
@@ -16,6 +16,48 @@ GAIN_ATTRS = {
     "Kpe": {"long_name": "exoskeleton proportional gain K_pe", "units": "N m rad-1"},
     "Kde": {"long_name": "exoskeleton derivative gain K_de", "units": "N m s rad-1"},
 }
+
+
+def root_variables(res: RightmostResult, dims: tuple[str, str]) -> dict:
+    """The rightmost-root variables of a chart dataset, with CF attributes.
+
+    ``spectral_abscissa`` (1/s), ``frequency`` (rad/s), ``residual`` (1/s²) and
+    ``flagged`` (spurious top Galerkin eigenvalue) over ``dims``.
+    """
+    return {
+        "spectral_abscissa": (
+            dims,
+            res.spectral_abscissa,
+            {
+                "long_name": "real part of the rightmost characteristic root",
+                "units": "s-1",
+            },
+        ),
+        "frequency": (
+            dims,
+            res.frequency,
+            {
+                "long_name": "angular frequency |Im| of the rightmost root",
+                "units": "rad s-1",
+            },
+        ),
+        "residual": (
+            dims,
+            res.residual,
+            {
+                "long_name": "|characteristic function| at the polished root",
+                "units": "s-2",
+            },
+        ),
+        "flagged": (
+            dims,
+            res.flagged.astype(np.int8),
+            {
+                "long_name": "rightmost Galerkin eigenvalue spurious (1) or not",
+                "units": "1",
+            },
+        ),
+    }
 
 
 def exoskeleton_chart(
@@ -61,40 +103,7 @@ def exoskeleton_chart(
     res = rightmost(dde, modes, method=method)
     dims = ("Kpe", "Kde")
     ds = xr.Dataset(
-        {
-            "spectral_abscissa": (
-                dims,
-                res.spectral_abscissa,
-                {
-                    "long_name": "real part of the rightmost characteristic root",
-                    "units": "s-1",
-                },
-            ),
-            "frequency": (
-                dims,
-                res.frequency,
-                {
-                    "long_name": "angular frequency |Im| of the rightmost root",
-                    "units": "rad s-1",
-                },
-            ),
-            "residual": (
-                dims,
-                res.residual,
-                {
-                    "long_name": "|characteristic function| at the polished root",
-                    "units": "s-2",
-                },
-            ),
-            "flagged": (
-                dims,
-                res.flagged.astype(np.int8),
-                {
-                    "long_name": "rightmost Galerkin eigenvalue spurious (1) or not",
-                    "units": "1",
-                },
-            ),
-        },
+        root_variables(res, dims),
         coords={
             "Kpe": ("Kpe", kpe, GAIN_ATTRS["Kpe"]),
             "Kde": ("Kde", kde, GAIN_ATTRS["Kde"]),

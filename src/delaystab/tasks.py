@@ -18,7 +18,7 @@ from typing import Any
 import numpy as np
 import xarray as xr
 
-from .charts import write_netcdf
+from .charts import root_variables, write_netcdf
 from .models import BodyConstants
 from .provenance import atomic_path, provenance_attrs
 
@@ -290,30 +290,7 @@ def chart_dataset(spec: Mapping[str, Any]) -> xr.Dataset:
     curves = boundary_polyline(region)
     ds = xr.Dataset(
         {
-            "spectral_abscissa": (
-                dims,
-                res.spectral_abscissa,
-                {
-                    "long_name": "real part of the rightmost characteristic root",
-                    "units": "s-1",
-                },
-            ),
-            "frequency": (
-                dims,
-                res.frequency,
-                {
-                    "long_name": "angular frequency |Im| of the rightmost root",
-                    "units": "rad s-1",
-                },
-            ),
-            "flagged": (
-                dims,
-                res.flagged.astype(np.int8),
-                {
-                    "long_name": "rightmost Galerkin eigenvalue spurious (1) or not",
-                    "units": "1",
-                },
-            ),
+            **root_variables(res, dims),
             "boundary_x": (
                 "boundary_point",
                 poly[:, 0],
