@@ -227,19 +227,19 @@ def count_roots_right_of(
     """Number of roots of :math:`\\Delta` with real part greater than ``sigma``.
 
     The argument principle on the boundary of the half-disc
-    :math:`\{\mathrm{Re}\,\lambda > \sigma, |\lambda - \sigma| < R\}`. On the
-    arc :math:`\Delta = -\lambda^2 b(\lambda)` with
-    :math:`b = 1 + \sum_k A_k e^{-\lambda\tau_k} + \rho` and :math:`|b - 1| < 1`
+    :math:`\\{\\mathrm{Re}\\,\\lambda > \\sigma, |\\lambda - \\sigma| < R\\}`. On the
+    arc :math:`\\Delta = -\\lambda^2 b(\\lambda)` with
+    :math:`b = 1 + \\sum_k A_k e^{-\\lambda\\tau_k} + \\rho` and :math:`|b - 1| < 1`
     (R is chosen so), so the arc contributes the argument change of
-    :math:`\lambda^2`, :math:`4\vartheta` with :math:`\vartheta = \arg(\sigma +
+    :math:`\\lambda^2`, :math:`4\\vartheta` with :math:`\\vartheta = \\arg(\\sigma +
     iR)`, plus the principal argument change of :math:`b`. The vertical segment is
     sampled with adaptive refinement until every phase increment is below π/4, and
     conjugate symmetry halves it:
 
     .. math::
 
-        n = \frac{1}{\pi}\Bigl[2\vartheta + \arg b(\sigma + iR)
-            - \Delta_{\omega\in[0,R]}\arg\Delta(\sigma + i\omega)\Bigr].
+        n = \\frac{1}{\\pi}\\Bigl[2\\vartheta + \\arg b(\\sigma + iR)
+            - \\Delta_{\\omega\\in[0,R]}\\arg\\Delta(\\sigma + i\\omega)\\Bigr].
 
     Parameters
     ----------
