@@ -109,16 +109,18 @@ def axis_values(path: str, spec: Any, *, positive: bool = True) -> np.ndarray:
     raise AssertionError  # unreachable
 
 
-def _gain_pair(path: str, value: Any) -> tuple[float, float]:
+def _pair(path: str, value: Any, expected: str) -> tuple[float, float]:
     if isinstance(value, str) or not isinstance(value, Sequence) or len(value) != 2:
-        _fail(path, value, "expected two finite numbers [Kpb_bar, Kdb_bar]")
+        _fail(path, value, expected)
     return (_number(f"{path}[0]", value[0]), _number(f"{path}[1]", value[1]))
 
 
+def _gain_pair(path: str, value: Any) -> tuple[float, float]:
+    return _pair(path, value, "expected two finite numbers [Kpb_bar, Kdb_bar]")
+
+
 def _window(path: str, value: Any) -> tuple[float, float]:
-    if isinstance(value, str) or not isinstance(value, Sequence) or len(value) != 2:
-        _fail(path, value, "expected [min, max]")
-    lo, hi = _number(f"{path}[0]", value[0]), _number(f"{path}[1]", value[1])
+    lo, hi = _pair(path, value, "expected [min, max]")
     if hi <= lo:
         _fail(path, value, "expected min < max")
     return lo, hi

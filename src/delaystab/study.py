@@ -18,7 +18,6 @@ dataset over (``gains``, ``tau_b``, ``tau_e``).
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping, Sequence
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
@@ -164,10 +163,10 @@ def compute_combination(
     area_grid = grid_area(kpe, kde, alpha)
     # N vs N + offset on a fixed 5 x 5 sub-grid
     idx = np.linspace(0, resolution - 1, 5).round().astype(int)
-    sub = dde[np.ix_(idx, idx)]
-    hi = rightmost(sub, modes + health_modes_offset)
-    both = ~res.flagged[np.ix_(idx, idx)] & ~hi.flagged
-    dis = np.abs(alpha[np.ix_(idx, idx)] - hi.spectral_abscissa)[both]
+    sample = np.ix_(idx, idx)
+    hi = rightmost(dde[sample], modes + health_modes_offset)
+    both = ~res.flagged[sample] & ~hi.flagged
+    dis = np.abs(alpha[sample] - hi.spectral_abscissa)[both]
     finite_res = res.residual[~res.flagged & np.isfinite(res.residual)]
     return ComboResult(
         tau_b=float(tau_b),
@@ -375,7 +374,7 @@ def aggregate(
             f"no chunk holds combination {names[missing[0]]}, "
             f"tau_b={tau_b[missing[1]]}, tau_e={tau_e[missing[2]]}"
         )
-    health = health_flags({**fields}, tolerances, resolution)
+    health = health_flags(fields, tolerances, resolution)
     with np.errstate(divide="ignore"):
         log10 = np.where(fields["area"] > 0, np.log10(fields["area"]), np.nan)
     dims = ("gains", "tau_b", "tau_e")
@@ -610,8 +609,3 @@ def chunk_attrs(
             modes=modes, config=config, what=f"area map {gains} chunk {chunk}"
         ),
     }
-
-
-def finite_or_none(x: float) -> float | None:
-    """JSON helper."""
-    return None if x is None or not math.isfinite(x) else float(x)

@@ -218,7 +218,7 @@ def run_aggregate(
 # ------------------------------------------------------------------ charts
 def chart_dataset(spec: Mapping[str, Any]) -> xr.Dataset:
     """Margin map and closed-form boundary of one chart of Figs. 2-5."""
-    from .boundary import pendulum_scale, reflex_scale
+    from .boundary import exoskeleton_scale, pendulum_scale, reflex_scale
     from .models import assisted_model, pendulum_pda, reflex_model
     from .regions import exoskeleton_region, stable_region
     from .stability import rightmost
@@ -233,28 +233,24 @@ def chart_dataset(spec: Mapping[str, Any]) -> xr.Dataset:
         f = spec["fig2"]
         kab, tau = float(f.get("Kab", 54.0)), float(f.get("tau", 0.2))
         win = (*f.get("Kpb", [0, 3600]), *f.get("Kdb", [0, 700]))
-        region = stable_region(
-            pendulum_pda(0.0, 0.0, kab, tau), 0, axes=pendulum_scale(), clip=win
-        )
-        x, y = np.linspace(win[0], win[1], n), np.linspace(win[2], win[3], n)
-        X, Y = np.meshgrid(x, y, indexing="ij")
-        dde = pendulum_pda(X, Y, kab, tau)
-        dims = ("Kpb", "Kdb")
-        units = ("N m rad-1", "N m s rad-1")
+        axes = pendulum_scale()
+        region = stable_region(pendulum_pda(0.0, 0.0, kab, tau), 0, axes=axes, clip=win)
+
+        def model(X, Y):
+            return pendulum_pda(X, Y, kab, tau)
+
         longs = ("pendulum proportional gain K_pb", "pendulum derivative gain K_db")
         attrs.update(model="PDA inverted pendulum (Sec. II-A)", Kab=kab, tau=tau)
     elif name == "fig3b":
         f = spec["fig3b"]
         tau_b = float(f.get("tau_b", 0.2))
         win = (*f.get("Kpb", [0, 4]), *f.get("Kdb", [0, 2]))
-        region = stable_region(
-            reflex_model(0.0, 0.0, tau_b, c), 0, axes=reflex_scale(c), clip=win
-        )
-        x, y = np.linspace(win[0], win[1], n), np.linspace(win[2], win[3], n)
-        X, Y = np.meshgrid(x, y, indexing="ij")
-        dde = reflex_model(X, Y, tau_b, c)
-        dims = ("Kpb_bar", "Kdb_bar")
-        units = ("rad-1", "s rad-1")
+        axes = reflex_scale(c)
+        region = stable_region(reflex_model(0.0, 0.0, tau_b, c), 0, axes=axes, clip=win)
+
+        def model(X, Y):
+            return reflex_model(X, Y, tau_b, c)
+
         longs = ("reflex activation gain Kpb_bar", "reflex activation gain Kdb_bar")
         points = {k: spec["reflex_gains"][k] for k in f.get("points", [])}
         attrs.update(
@@ -266,13 +262,13 @@ def chart_dataset(spec: Mapping[str, Any]) -> xr.Dataset:
         p = spec["panel"]
         pair = spec["reflex_gains"][p["gains"]]
         tau_b, tau_e = float(p["tau_b"]), float(p["tau_e"])
+        axes = exoskeleton_scale(c)
         region = exoskeleton_region(pair[0], pair[1], tau_b, tau_e, constants=c)
-        x0, x1, y0, y1 = padded_window(region.bbox)
-        x, y = np.linspace(x0, x1, n), np.linspace(y0, y1, n)
-        X, Y = np.meshgrid(x, y, indexing="ij")
-        dde = assisted_model(pair[0], pair[1], tau_b, X, Y, tau_e, c)
-        dims = ("Kpe", "Kde")
-        units = ("N m rad-1", "N m s rad-1")
+        win = padded_window(region.bbox)
+
+        def model(X, Y):
+            return assisted_model(pair[0], pair[1], tau_b, X, Y, tau_e, c)
+
         longs = (
             "exoskeleton proportional gain K_pe",
             "exoskeleton derivative gain K_de",
@@ -285,6 +281,9 @@ def chart_dataset(spec: Mapping[str, Any]) -> xr.Dataset:
             tau_b=tau_b,
             tau_e=tau_e,
         )
+    dims, units = axes.names, axes.units
+    x, y = np.linspace(win[0], win[1], n), np.linspace(win[2], win[3], n)
+    dde = model(*np.meshgrid(x, y, indexing="ij"))
     res = rightmost(dde, modes)
     poly = region_outline(region)
     curves = boundary_polyline(region)
