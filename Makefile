@@ -29,12 +29,19 @@ test: $(STAMP) lint
 test-fast: $(STAMP)
 	MPLBACKEND=Agg $(BIN)/python -m pytest -m "not slow"
 
+SMK := Snakefile $(wildcard workflow/rules/*.smk)
+
+# Style (ruff, snakefmt) and the architecture (import-linter: the layers of the
+# package and no import cycles; contracts in pyproject.toml).
 lint: $(STAMP)
-	$(BIN)/ruff check src tests $(wildcard scripts) --output-format concise
-	$(BIN)/ruff format --check src tests $(wildcard scripts)
+	$(BIN)/ruff check src tests scripts --output-format concise
+	$(BIN)/ruff format --check src tests scripts
+	$(BIN)/snakefmt --check $(SMK)
+	$(BIN)/lint-imports --no-cache
 
 format: $(STAMP)
-	$(BIN)/ruff format src tests $(wildcard scripts)
+	$(BIN)/ruff format src tests scripts
+	$(BIN)/snakefmt $(SMK)
 
 bench: $(STAMP)
 	$(BIN)/python -m delaystab bench

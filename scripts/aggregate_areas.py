@@ -1,7 +1,7 @@
 """Rule aggregate_areas: all chunks to areas.nc, the areas and health tables."""
 
-from delaystab.jobs import blas_threads, log_to
-from delaystab.tasks import run_aggregate
+from delaystab.workflow.jobs import blas_threads, log_to
+from delaystab.workflow.tasks import run_aggregate
 
 with log_to(snakemake.log[0]), blas_threads(snakemake.threads):
     chunks = {name: list(files) for name, files in snakemake.input.items()}

@@ -3,24 +3,30 @@
 Galerkin projection (shifted Legendre basis, boundary conditions by Lagrange
 multipliers) of linear neutral/retarded DDEs, exact characteristic roots, and the
 stability charts and areas of Sharafi & Uchida (2023).
+
+The layers, lowest first: :mod:`~delaystab.model` (the one linear-DDE
+representation and the paper's models) and :mod:`~delaystab.store` (metadata
+registry, files); :mod:`~delaystab.spectrum` (Galerkin, exact roots, root counts);
+:mod:`~delaystab.geometry` (gain planes, exact stable sets, τ_e*);
+:mod:`~delaystab.study` (the study's products) and :mod:`~delaystab.figures`;
+:mod:`~delaystab.workflow` (the Snakemake side) and :mod:`~delaystab.bench`;
+:mod:`~delaystab.cli` on top. ``make lint`` enforces that lower layers never
+import upper ones.
 """
 
-from importlib.metadata import PackageNotFoundError, version
-
-from .dde import LinearDDE
-from .models import (
+from . import _legacy
+from ._version import __version__
+from .model import (
     BodyConstants,
+    LinearDDE,
     PendulumParameters,
     assisted_model,
     pendulum_pda,
     reflex_model,
 )
-from .stability import RightmostResult, galerkin_eigenvalues, rightmost
+from .spectrum import RightmostResult, galerkin_eigenvalues, rightmost
 
-try:
-    __version__ = version("delaystab")
-except PackageNotFoundError:  # pragma: no cover - running from a bare checkout
-    __version__ = "0+unknown"
+_legacy.install()
 
 __all__ = [
     "BodyConstants",

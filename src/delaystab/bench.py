@@ -8,9 +8,11 @@ from collections.abc import Callable
 import numpy as np
 from threadpoolctl import threadpool_limits
 
-from .galerkin import DEFAULT_MODES
-from .models import assisted_model
-from .stability import galerkin_eigenvalues, rightmost, rightmost_loop
+from .geometry.grid_area import grid_area
+from .geometry.regions import exoskeleton_model, exoskeleton_region, stable_region
+from .model.models import assisted_model
+from .spectrum.galerkin import DEFAULT_MODES, galerkin_eigenvalues
+from .spectrum.rightmost import rightmost, rightmost_loop
 
 __all__ = ["benchmark_area", "benchmark_chart"]
 
@@ -40,15 +42,15 @@ def benchmark_chart(
     K_pe ∈ [0, kpe_max], K_de ∈ [0, kde_max] (what the ``chart`` command computes).
     Timed in one run, each on the whole grid unless said otherwise:
 
-    * ``reference``: :func:`~delaystab.stability.rightmost` with ``method="eig"``
+    * ``reference``: :func:`~delaystab.spectrum.rightmost` with ``method="eig"``
       (stacked eigenvalues of the full :math:`2N \\times 2N` matrices, then Newton
       polish of 4 candidates);
     * ``reference_eigvals_only``: the stacked :func:`numpy.linalg.eigvals` of the
       full matrices alone (no polish, no selection): a lower bound of any path
       built on them;
-    * ``fast``: ``method="fast"`` (:mod:`delaystab.fastroots`), polish included;
+    * ``fast``: ``method="fast"`` (:mod:`delaystab.spectrum.reduced`), polish included;
     * ``loop``: the plain per-point loop of
-      :func:`~delaystab.stability.rightmost_loop` on ``loop_points`` points of the
+      :func:`~delaystab.spectrum.rightmost_loop` on ``loop_points`` points of the
       grid (0 skips it).
 
     Errors are of the fast path against the reference: the largest difference of
@@ -123,17 +125,14 @@ def benchmark_area(
 ) -> dict[str, float]:
     """Exact area (closed-form boundary) against grid areas at equal accuracy.
 
-    Times :func:`~delaystab.regions.exoskeleton_region` (first quadrant, best of
+    Times :func:`~delaystab.geometry.exoskeleton_region` (first quadrant, best of
     ``repeats``) and, for each ``n`` in ``grids``, the grid method: rightmost roots
     on an ``n × n`` grid over the stable set's bounding box (given to the grid for
-    free) and :func:`~delaystab.regions.grid_area`. Errors are relative to a
+    free) and :func:`~delaystab.geometry.grid_area`. Errors are relative to a
     reference area from a 100× finer boundary sampling. The grid time needed to
     match the exact method's own error estimate is extrapolated from the largest
     grid with error ∝ n⁻² and time ∝ n².
     """
-    from .regions import exoskeleton_model, exoskeleton_region, grid_area
-    from .regions import stable_region as _stable_region
-
     exoskeleton_region(*gains, tau_b, tau_e)  # warm-up
     t_exact = np.inf
     for _ in range(repeats):
@@ -141,7 +140,7 @@ def benchmark_area(
         r = exoskeleton_region(*gains, tau_b, tau_e)
         t_exact = min(t_exact, time.perf_counter() - t0)
     dde, term, axes = exoskeleton_model(*gains, tau_b, tau_e)
-    ref = _stable_region(
+    ref = stable_region(
         dde, term, window="first-quadrant", axes=axes, chord_tol=2e-8, max_refine=0
     ).area
     out: dict[str, float] = {

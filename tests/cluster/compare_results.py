@@ -14,13 +14,20 @@ may lay out the same objects differently. This script therefore compares
   words (`date_created`, `creation_time`, `timestamp`, ...), or whose string
   value contains a date with a time of day (e.g. 2024-05-01T12:00).
 
-Usage: compare_results.py A.nc B.nc     (exit 0 if equal, 1 if not, 2 on error)
+With ``--values-only`` attributes are not compared and datasets that only the
+second file has are reported as added, not as a difference: that is the check
+that a refactoring kept every number (A the old results, B the new ones). A and B
+may be folders: every ``.nc``/``.h5`` file of A is compared with the file of the
+same relative path in B, and every ``.csv`` file byte for byte.
+
+Usage: compare_results.py [--values-only] A B   (exit 0 if equal, 1 if not, 2 on error)
 """
 
 from __future__ import annotations
 
 import re
 import sys
+from pathlib import Path
 
 import h5py
 import numpy as np
@@ -88,13 +95,16 @@ def _kind(obj) -> str:
     return type(obj).__name__
 
 
-def compare(path_a: str, path_b: str) -> list[str]:
+def compare(path_a: str, path_b: str, *, values_only: bool = False) -> list[str]:
     problems: list[str] = []
     n_datasets = 0
     with h5py.File(path_a, "r") as fa, h5py.File(path_b, "r") as fb:
         objs_a, objs_b = _objects(fa), _objects(fb)
         for name in sorted(set(objs_a) ^ set(objs_b)):
             where = path_a if name in objs_a else path_b
+            if values_only and name in objs_b:
+                print(f"compare_results: added {name} in {path_b}")
+                continue
             problems.append(f"{name}: only in {where}")
         for name in sorted(set(objs_a) & set(objs_b)):
             a, b = objs_a[name], objs_b[name]
@@ -111,6 +121,8 @@ def compare(path_a: str, path_b: str) -> list[str]:
                     b[()], fb
                 ):
                     problems.append(f"{name}: values differ")
+            if values_only:
+                continue
             keys_a = {k for k in a.attrs if not _is_timestamp_attr(k, a.attrs[k])}
             keys_b = {k for k in b.attrs if not _is_timestamp_attr(k, b.attrs[k])}
             for key in sorted(keys_a ^ keys_b):
@@ -125,12 +137,37 @@ def compare(path_a: str, path_b: str) -> list[str]:
     return problems
 
 
+def compare_trees(a: Path, b: Path, *, values_only: bool) -> list[str]:
+    """Every data file of folder ``a`` against the same path in ``b``."""
+    problems: list[str] = []
+    for path in sorted(a.rglob("*")):
+        rel = path.relative_to(a)
+        other = b / rel
+        if path.suffix not in (".nc", ".h5", ".csv"):
+            continue
+        if not other.exists():
+            problems.append(f"{rel}: missing in {b}")
+        elif path.suffix == ".csv":
+            if path.read_bytes() != other.read_bytes():
+                problems.append(f"{rel}: CSV differs")
+        else:
+            found = compare(str(path), str(other), values_only=values_only)
+            problems += [f"{rel}{p}" for p in found]
+    return problems
+
+
 def main(argv: list[str]) -> int:
-    if len(argv) != 3:
+    values_only = "--values-only" in argv
+    args = [a for a in argv[1:] if a != "--values-only"]
+    if len(args) != 2:
         print(__doc__.strip().splitlines()[-1], file=sys.stderr)
         return 2
+    a, b = Path(args[0]), Path(args[1])
     try:
-        problems = compare(argv[1], argv[2])
+        if a.is_dir():
+            problems = compare_trees(a, b, values_only=values_only)
+        else:
+            problems = compare(str(a), str(b), values_only=values_only)
     except OSError as err:
         print(f"compare_results: cannot read: {err}", file=sys.stderr)
         return 2

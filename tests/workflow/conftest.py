@@ -53,3 +53,18 @@ def tiny_run(tmp_path_factory) -> Path:
     wd = copy_workflow(tmp_path_factory.mktemp("tiny") / "repo")
     snakemake(wd, "-j2", "--configfile", str(TINY))
     return wd
+
+
+def planned_rules(text: str) -> dict[str, int]:
+    """Rule -> job count from the 'Job stats' table of a (dry) run's output."""
+    lines = text.splitlines()
+    starts = [i for i, line in enumerate(lines) if line.startswith("Job stats")]
+    if not starts:
+        return {}
+    counts = {}
+    for line in lines[starts[0] + 3 :]:
+        parts = line.split()
+        if len(parts) != 2 or parts[0] == "total":
+            break
+        counts[parts[0]] = int(parts[1])
+    return counts

@@ -7,12 +7,13 @@ import csv
 import h5py
 import numpy as np
 import pytest
+import shapely
 import xarray as xr
 
-from delaystab.regions import exoskeleton_region
-from delaystab.study import open_boundary, open_margin_map
+from delaystab.geometry.regions import exoskeleton_region
+from delaystab.store import open_boundary, open_margin_map, open_outline
 
-from .conftest import ROOT, TINY, copy_workflow, snakemake
+from .conftest import ROOT, TINY, copy_workflow, planned_rules, snakemake
 
 pytestmark = pytest.mark.workflow
 
@@ -28,18 +29,26 @@ def test_lint_finds_nothing():
 def test_dry_run_of_the_default_config_plans_every_output(tmp_path):
     wd = copy_workflow(tmp_path / "repo")
     out = snakemake(wd, "-n", "--quiet", "rules")
-    text = out.stdout + out.stderr
-    # 15 x 15 delays in chunks of 75 for 4 gain sets: 3 chunks each
-    assert "area_map_chunk          12" in text
-    for rule in (
-        "aggregate_areas",
-        "chart",
-        "tau_e_max",
-        "table_1",
-        "figure_7",
-        "figure_tau_e_max",
-    ):
-        assert rule in text
+    planned = planned_rules(out.stdout + out.stderr)
+    # 15 x 15 delays in chunks of 75 for 4 gain sets: 3 chunks each; 8 charts
+    # (fig2, fig3b, 3 + 3 panels); tau_e* for 4 gain sets; 7 figures
+    assert planned == {
+        "area_map_chunk": 12,
+        "aggregate_areas": 1,
+        "chart": 8,
+        "tau_e_max": 4,
+        "table_tau_e_max": 1,
+        "table_1": 1,
+        "table_convergence": 1,
+        "figure_2": 1,
+        "figure_3": 1,
+        "figure_4": 1,
+        "figure_5": 1,
+        "figure_6": 1,
+        "figure_7": 1,
+        "figure_tau_e_max": 1,
+        "all": 1,
+    }
     assert not (wd / "results").exists()
 
 
@@ -83,7 +92,6 @@ def test_tiny_run_produces_the_areas_contract(tiny_run):
         np.testing.assert_allclose(grid[nonzero], area[nonzero], rtol=0.02)
         assert np.all(np.isnan(ds.log10_area.values[~nonzero]))
         assert np.all(ds.health.values == 0)  # every spurious root was cleared
-        assert np.all(ds.health.values == 0)  # every spurious root was cleared
         # P2 at tau_b = 0.2, tau_e = 0.1 cannot be stabilized (paper: up to 0.071 s)
         assert float(ds.area.sel(gains="P2", tau_b=0.2, tau_e=0.1)) == 0.0
 
@@ -119,16 +127,37 @@ def test_reader_opens_any_combination(tiny_run):
     assert curve.shape[1] == 2 and np.isfinite(curve).any()
     with pytest.raises(KeyError):
         open_margin_map(tiny_run / "results", "P0", 0.2, 0.0999)
+    outline = open_outline(tiny_run / "results", "P0", 0.2, 0.1)
+    ring = outline[: np.flatnonzero(np.isnan(outline[:, 0]))[0]]
+    area = float(da.attrs["area"])
+    assert shapely.Polygon(ring).area == pytest.approx(area, rel=1e-3)
+    # the 0.1 reader path still works, with a warning
+    import delaystab.study
+
+    with pytest.warns(DeprecationWarning, match="delaystab.store"):
+        old = delaystab.study.open_margin_map(tiny_run / "results", "P0", 0.2, 0.1)
+    xr.testing.assert_identical(old, da)
+
+
+def _png_size(path) -> tuple[int, int]:
+    head = path.read_bytes()[:24]
+    assert head[:8] == b"\x89PNG\r\n\x1a\n", path
+    return int.from_bytes(head[16:20], "big"), int.from_bytes(head[20:24], "big")
 
 
 def test_every_figure_and_table_is_there(tiny_run):
+    """Every figure in both formats (readable files at the configured dpi); the
+    figures' content is checked in tests/unit/figures."""
     for name in FIGURES:
-        for ext in ("png", "pdf"):
-            path = tiny_run / "results" / "figures" / f"{name}.{ext}"
-            assert path.stat().st_size > 5000, path
+        png = tiny_run / "results" / "figures" / f"{name}.png"
+        width, height = _png_size(png)
+        assert 300 <= width <= 2000 and 200 <= height <= 1500, (name, width, height)
+        pdf = (tiny_run / "results" / "figures" / f"{name}.pdf").read_bytes()
+        assert pdf.startswith(b"%PDF") and b"%%EOF" in pdf[-64:], name
     with open(tiny_run / "results" / "tables" / "areas.csv") as fh:
         rows = list(csv.DictReader(fh))
     assert len(rows) == 8
+    assert {r["gains"] for r in rows} == {"P0", "P2"}
     with open(tiny_run / "results" / "tables" / "table1.csv") as fh:
         assert len(list(csv.DictReader(fh))) == 12
     with open(tiny_run / "results" / "tables" / "tau_e_max.csv") as fh:

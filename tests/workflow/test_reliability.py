@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from delaystab.config import ConfigError, check_config
+from delaystab.workflow.config import ConfigError, validate_config
 
 from .conftest import SNAKEMAKE, TINY, copy_workflow, snakemake
 
@@ -55,15 +55,34 @@ def test_bad_config_fails_before_any_job_naming_the_key(tmp_path, overlay, key):
     assert not (wd / "results").exists()
 
 
-def test_check_config_accepts_the_default_and_tiny_configs():
+def _config(*overlays: Path) -> dict:
+    """config/config.yaml with overlays merged key by key, as Snakemake does."""
     import yaml
+    from snakemake.utils import update_config
 
     from .conftest import ROOT
 
-    base = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
-    check_config(base)
+    config = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
+    for path in overlays:
+        update_config(config, yaml.safe_load(path.read_text()))
+    return config
+
+
+def test_the_default_and_tiny_configs_are_accepted_as_they_are():
+    default = _config()
+    validate_config(default)
+    assert default["area_map"]["gains"] == ["P0", "P1", "P2", "P3"]
+    tiny = _config(TINY)
+    validate_config(tiny)
+    # the tiny overlay's own values survive validation, defaults fill the rest
+    assert tiny["area_map"]["gains"] == ["P0", "P2"]
+    assert tiny["area_map"]["resolution"] == 31
+    assert tiny["tau_e_max"]["tau_b"] == [0.2]
+    assert tiny["tau_e_max"]["scan_points"] == 100
+    bad = _config(TINY)
+    bad["area_map"]["chunk_size"] = 0
     with pytest.raises(ConfigError, match=r"area_map\.chunk_size"):
-        check_config({**base, "area_map": {**base["area_map"], "chunk_size": 0}})
+        validate_config(bad)
 
 
 def _maps(wd: Path) -> dict[str, np.ndarray]:
@@ -136,19 +155,6 @@ def test_sigkill_midway_then_resume_is_bit_identical(tmp_path, serial_run):
     )
     assert not list((wd / "results").rglob(".*.tmp"))
     _assert_identical(_maps(wd), _maps(serial_run))
-
-
-def test_changing_one_gain_set_reruns_only_its_jobs(tiny_run, tmp_path):
-    changed = tmp_path / "changed.yaml"
-    changed.write_text(TINY.read_text() + "\nreflex_gains:\n  P2: [3.4, 1.6]\n")
-    out = snakemake(tiny_run, "-n", "--configfile", str(changed))
-    text = out.stdout + out.stderr
-    jobs = [line.strip() for line in text.splitlines() if "wildcards:" in line]
-    chunk_jobs = [j for j in jobs if "chunk=" in j]
-    assert chunk_jobs and all("gains=P2" in j for j in chunk_jobs), jobs
-    assert "aggregate_areas" in text
-    unchanged = snakemake(tiny_run, "-n", "--configfile", str(TINY))
-    assert "Nothing to be done" in unchanged.stdout + unchanged.stderr
 
 
 def test_adding_a_gain_set_runs_only_the_new_chunks(tiny_run, tmp_path):

@@ -11,19 +11,15 @@ rule area_map_chunk:
         "benchmarks/area_map/{gains}/chunk_{chunk}.tsv"
     conda:
         "../envs/delaystab.yaml"
-    threads: 1
-    resources:
-        mem_mb=2000,
-        runtime=30,
     params:
-        spec=chunk_spec,
+        spec=chunk_params,
     script:
         "../../scripts/area_map_chunk.py"
 
 
 rule aggregate_areas:
     input:
-        unpack(all_chunk_files),
+        unpack(aggregate_inputs),
     output:
         nc="results/areas.nc",
         csv="results/tables/areas.csv",
@@ -34,9 +30,10 @@ rule aggregate_areas:
         ),
     log:
         "logs/aggregate_areas.log",
+    localrule: True
     conda:
         "../envs/delaystab.yaml"
     params:
-        spec=aggregate_spec,
+        spec=to_params(PLAN.aggregate_spec()),
     script:
         "../../scripts/aggregate_areas.py"

@@ -10,11 +10,7 @@ rule chart:
         "benchmarks/charts/{chart}.tsv"
     conda:
         "../envs/delaystab.yaml"
-    threads: 1
-    resources:
-        mem_mb=2000,
-        runtime=10,
     params:
-        spec=chart_spec,
+        spec=chart_params,
     script:
         "../../scripts/chart.py"

@@ -10,23 +10,20 @@ rule tau_e_max:
         "benchmarks/tau_e_max/{gains}.tsv"
     conda:
         "../envs/delaystab.yaml"
-    threads: 1
-    resources:
-        mem_mb=1000,
-        runtime=20,
     params:
-        spec=tau_e_max_spec,
+        spec=tau_e_max_params,
     script:
         "../../scripts/tau_e_max.py"
 
 
 rule table_tau_e_max:
     input:
-        expand("results/tau_e_max/{gains}.nc", gains=TAU_E_MAX_GAINS),
+        PLAN.tau_e_max_files(),
     output:
         "results/tables/tau_e_max.csv",
     log:
         "logs/table_tau_e_max.log",
+    localrule: True
     conda:
         "../envs/delaystab.yaml"
     script:

@@ -1,0 +1,184 @@
+"""Commands on exact stable sets: ``area``, ``tau-e-max``, ``boundary``."""
+
+from __future__ import annotations
+
+import argparse
+
+from ..geometry.regions import exoskeleton_region
+from ..geometry.tau_e_max import TAU_SCAN_MIN, tau_e_max
+from ..store.atomic import write_netcdf
+from ..store.registry import AREA_UNITS
+from ..study.boundaries import region_dataset
+from ..workflow.schema import default
+from .args import (
+    UsageError,
+    add_exo_delay,
+    add_json,
+    add_reflex,
+    add_window,
+    emit,
+    fraction,
+    integer,
+    positive,
+)
+
+__all__ = ["register"]
+
+
+def _area(args: argparse.Namespace) -> int:
+    r = exoskeleton_region(
+        args.kpb, args.kdb, args.tau_b, args.tau_e, window=args.window, rtol=args.rtol
+    )
+    payload = {
+        "area": float(r.area),
+        "error_estimate": float(r.error_estimate),
+        "window": r.window,
+        "empty": bool(r.empty),
+        "bbox": [float(b) for b in r.bbox],
+        "units": AREA_UNITS,
+    }
+    if r.empty:
+        text = f"no stable exoskeleton gains in the {r.window} window: area 0"
+    else:
+        text = (
+            f"stable area ({r.window}) = {r.area:.10g} N^2 m^2 s/rad^2 "
+            f"(error estimate {r.error_estimate:.2g}); "
+            f"K_pe in [{r.bbox[0]:.6g}, {r.bbox[1]:.6g}], "
+            f"K_de in [{r.bbox[2]:.6g}, {r.bbox[3]:.6g}]"
+        )
+    emit(args, payload, text)
+    return 0
+
+
+def _tau_e_max(args: argparse.Namespace) -> int:
+    if not args.tau_min < args.tau_max:
+        raise UsageError(
+            f"--tau-min ({args.tau_min:g}) must be smaller than --tau-max "
+            f"({args.tau_max:g})"
+        )
+    r = tau_e_max(
+        args.kpb,
+        args.kdb,
+        args.tau_b,
+        tau_range=(args.tau_min, args.tau_max),
+        tol=args.tol,
+        scan_points=args.scan_points,
+    )
+    payload = {
+        "tau_e_max": r.tau_e_max,
+        "intervals": [[a, b] for a, b in r.intervals],
+        "tol": r.tol,
+        "tau_range": list(r.tau_range),
+    }
+    spans = ", ".join(f"({a:.6g}, {b:.6g}]" for a, b in r.intervals) or "none"
+    if r.tau_e_max is None:
+        head = f"stabilizable for every tau_e up to {r.tau_range[1]:g} s"
+    else:
+        head = f"tau_e* = {r.tau_e_max:.6f} s (+- {r.tol / 2:.1g} s)"
+    emit(args, payload, f"{head}; stabilizable tau_e intervals: {spans}")
+    return 0
+
+
+def _boundary(args: argparse.Namespace) -> int:
+    r = exoskeleton_region(
+        args.kpb, args.kdb, args.tau_b, args.tau_e, window=args.window
+    )
+    ds = region_dataset(
+        r,
+        model="assisted (Sharafi & Uchida 2023, eq. 27)",
+        Kpb_bar=float(args.kpb),
+        Kdb_bar=float(args.kdb),
+        tau_b=float(args.tau_b),
+        tau_e=float(args.tau_e),
+    )
+    write_netcdf(ds, args.out)
+    payload = {
+        "out": str(args.out),
+        "branches": int(ds.sizes["branch"]),
+        "points": int(ds.sizes["point"]),
+        "area": float(r.area),
+        "window": r.window,
+    }
+    emit(
+        args,
+        payload,
+        f"wrote {args.out}: {payload['branches']} branch piece(s), "
+        f"{payload['points']} points, stable area {r.area:.8g}",
+    )
+    return 0
+
+
+def register(sub) -> None:
+    """Add the commands of this module to the subparsers ``sub``."""
+    p = sub.add_parser(
+        "area",
+        help="exact area of the stable (K_pe, K_de) set",
+        description="Exact area of the set of stabilizing exoskeleton gains "
+        "(closed-form boundary, faces classified by the argument principle), in "
+        "N^2 m^2 s/rad^2, with its error estimate.",
+    )
+    add_reflex(p)
+    add_exo_delay(p)
+    add_window(p)
+    p.add_argument(
+        "--rtol",
+        type=fraction,
+        default=1e-6,
+        metavar="R",
+        help="target relative error of the area (default 1e-6)",
+    )
+    add_json(p)
+    p.set_defaults(func=_area)
+
+    n_scan = default("tau_e_max.scan_points")
+    p = sub.add_parser(
+        "tau-e-max",
+        help="largest tolerable exoskeleton delay",
+        description="End of the stabilizable exoskeleton-delay interval that "
+        "starts at small tau_e (first quadrant), and every stabilizable interval "
+        "in the scanned range.",
+    )
+    add_reflex(p)
+    p.add_argument(
+        "--tau-min",
+        type=positive,
+        default=TAU_SCAN_MIN,
+        metavar="S",
+        help=f"start of the tau_e scan in s (default {TAU_SCAN_MIN:g})",
+    )
+    p.add_argument(
+        "--tau-max",
+        type=positive,
+        default=1.0,
+        metavar="S",
+        help="end of the tau_e scan in s (default 1)",
+    )
+    p.add_argument(
+        "--tol",
+        type=positive,
+        default=1e-5,
+        metavar="S",
+        help="bisection tolerance in s (default 1e-5)",
+    )
+    p.add_argument(
+        "--scan-points",
+        type=integer(2, 100_000),
+        default=n_scan,
+        metavar="N",
+        help=f"uniform scan points before bisection, 2..100000 (default {n_scan})",
+    )
+    add_json(p)
+    p.set_defaults(func=_tau_e_max)
+
+    p = sub.add_parser(
+        "boundary",
+        help="closed-form stability boundary as NetCDF",
+        description="D-subdivision curves in the (K_pe, K_de) plane and the "
+        "stable polygons, written as a NetCDF dataset (CF ragged arrays).",
+    )
+    add_reflex(p)
+    add_exo_delay(p)
+    add_window(p)
+    p.add_argument("--out", required=True, metavar="FILE.nc", help="output file")
+    add_json(p)
+    p.set_defaults(func=_boundary)

@@ -1,0 +1,186 @@
+"""Commands on rightmost roots: ``rightmost``, ``table1``, ``chart``,
+``convergence``."""
+
+from __future__ import annotations
+
+import argparse
+
+import numpy as np
+
+from ..model.models import assisted_model, reflex_model
+from ..model.paper import REFLEX_POINTS
+from ..spectrum.rightmost import rightmost
+from ..store.atomic import write_netcdf
+from ..study.charts import exoskeleton_chart
+from ..study.tables import convergence_rows, table1
+from .args import (
+    UsageError,
+    add_exo_delay,
+    add_json,
+    add_method,
+    add_modes,
+    add_reflex,
+    emit,
+    finite,
+    integer,
+    linspace,
+    nonnegative,
+)
+
+__all__ = ["register"]
+
+
+def _rightmost(args: argparse.Namespace) -> int:
+    exo = bool(args.kpe or args.kde)
+    if exo and args.tau_e is None:
+        raise UsageError("--kpe/--kde need --tau-e")
+    dde = assisted_model(
+        args.kpb, args.kdb, args.tau_b, args.kpe, args.kde, args.tau_e if exo else None
+    )
+    r = rightmost(dde, args.modes, method=args.method)
+    lam = complex(r.root)
+    payload = {
+        "real": float(r.spectral_abscissa),
+        "imag": lam.imag,
+        "residual": float(r.residual),
+        "modes": args.modes,
+        "stable": bool(r.stable),
+        "flagged": bool(r.flagged),
+    }
+    text = (
+        f"rightmost root {lam.real:.10g} {lam.imag:+.10g}j  "
+        f"(|D| = {float(r.residual):.2e}, N = {args.modes}): "
+        f"{'stable' if r.stable else 'unstable'}"
+    )
+    if np.isfinite(r.essential) and r.essential >= lam.real:
+        text += f"; essential spectrum reaches Re = {float(r.essential):.4g}"
+    emit(args, payload, text)
+    return 0
+
+
+def _table1(args: argparse.Namespace) -> int:
+    rows = table1()
+    lines = [
+        "Table I: rightmost eigenvalues of the PDA inverted pendulum "
+        "(tau = 0.2 s, K_ab = 54 N m s^2/rad)",
+        f"{'K_pb':>6} {'K_db':>5} {'N':>3} {'computed':>22} {'paper (Sec. II-B)':>20}",
+    ]
+    for r in rows:
+        lines.append(
+            f"{r['Kpb']:6.0f} {r['Kdb']:5.0f} {r['modes']:3d} "
+            f"{r['real']:10.4f} {r['imag']:+9.4f}j "
+            f"{r['paper_real']:9.2f} {r['paper_imag']:+7.2f}j"
+        )
+    emit(args, rows, "\n".join(lines))
+    return 0
+
+
+def _chart(args: argparse.Namespace) -> int:
+    ds = exoskeleton_chart(
+        args.kpb,
+        args.kdb,
+        args.tau_b,
+        args.tau_e,
+        args.kpe,
+        args.kde,
+        modes=args.modes,
+        method=args.method,
+    )
+    write_netcdf(ds, args.out)
+    stable = float((ds.spectral_abscissa < 0).mean())
+    emit(
+        args,
+        {
+            "out": str(args.out),
+            "points": int(ds.spectral_abscissa.size),
+            "stable_fraction": stable,
+        },
+        f"wrote {args.out}: {ds.spectral_abscissa.size} points, "
+        f"{100 * stable:.1f} % stable",
+    )
+    return 0
+
+
+def _convergence(args: argparse.Namespace) -> int:
+    modes = list(range(2, args.max_modes + 1))
+    rows = convergence_rows(reflex_model(args.kpb, args.kdb, args.tau_b), modes)
+    payload = [{"modes": n, "error": float(e)} for n, e in rows]
+    text = "\n".join(f"N = {n:2d}  |D(lambda_N)| = {float(e):.3e}" for n, e in rows)
+    emit(args, payload, text)
+    return 0
+
+
+def register(sub) -> None:
+    """Add the commands of this module to the subparsers ``sub``."""
+    p = sub.add_parser(
+        "rightmost",
+        help="rightmost characteristic root of eq. 27",
+        description="Rightmost characteristic root of the assisted "
+        "model (eq. 27); the reflex model (eq. 23) without exoskeleton gains.",
+    )
+    add_reflex(p)
+    p.add_argument(
+        "--tau-e",
+        type=nonnegative,
+        metavar="S",
+        help="exoskeleton delay tau_e in s (>= 0; 0: no delay)",
+    )
+    p.add_argument(
+        "--kpe",
+        type=finite,
+        default=0.0,
+        metavar="X",
+        help="exoskeleton gain K_pe in N m/rad",
+    )
+    p.add_argument(
+        "--kde",
+        type=finite,
+        default=0.0,
+        metavar="Y",
+        help="exoskeleton gain K_de in N m s/rad",
+    )
+    add_method(p)
+    add_modes(p)
+    add_json(p)
+    p.set_defaults(func=_rightmost)
+
+    p = sub.add_parser(
+        "table1",
+        help="the paper's Table I",
+        description="Table I: rightmost Galerkin eigenvalues of the "
+        "PDA pendulum for N = 3, 5, 7, 9, beside the printed values.",
+    )
+    add_json(p)
+    p.set_defaults(func=_table1)
+
+    p = sub.add_parser(
+        "chart",
+        help="stability chart over (K_pe, K_de)",
+        description="Rightmost root over an inclusive linspace grid of "
+        "exoskeleton gains, written as a NetCDF dataset.",
+    )
+    add_reflex(p)
+    add_exo_delay(p)
+    for name, help_ in (
+        ("--kpe", "K_pe axis in N m/rad"),
+        ("--kde", "K_de axis in N m s/rad"),
+    ):
+        p.add_argument(
+            name, type=linspace, required=True, metavar="START:STOP:NUM", help=help_
+        )
+    p.add_argument("--out", required=True, metavar="FILE.nc", help="output file")
+    add_method(p)
+    add_modes(p)
+    add_json(p)
+    p.set_defaults(func=_chart)
+
+    p = sub.add_parser(
+        "convergence",
+        help="Fig. 3(a): |D(lambda_N)| against N",
+        description="Residual of the rightmost Galerkin eigenvalue of "
+        "the reflex model for N = 2..MAX (Fig. 3a); default P0 at tau_b = 0.2 s.",
+    )
+    add_reflex(p, defaults=(0.2, *REFLEX_POINTS["P0"]))
+    p.add_argument("--max-modes", type=integer(2, 64), default=20, metavar="N")
+    add_json(p)
+    p.set_defaults(func=_convergence)

@@ -1,0 +1,159 @@
+"""Rightmost characteristic roots of a batch of DDEs: Galerkin, then exact.
+
+The pipeline per chunk of equations is
+
+1. assemble the Galerkin matrices :math:`L` (eq. 16) by broadcasting,
+2. one stacked eigenvalue call,
+3. Newton-polish the few rightmost Galerkin eigenvalues on the exact characteristic
+   function :math:`\\Delta`,
+4. keep, per equation, the rightmost polished root whose Newton iteration converged
+   near its Galerkin start; flag the equation where the rightmost Galerkin eigenvalue
+   did not survive (a spurious root, Kandala et al. 2020) or polishing failed.
+
+Step 2 has two interchangeable implementations (``rightmost(..., method=...)``):
+``"eig"``, the reference, takes the eigenvalues of the full :math:`2N \\times 2N`
+matrices; ``"fast"`` (the default, :mod:`delaystab.spectrum.reduced`) gets the same
+eigenvalues from :math:`(N+1) \\times (N+1)` matrices plus :math:`N - 1` eigenvalues
+that all matrices of the same delays share, and polishes only the candidates that
+can still be chosen.
+
+For neutral equations the essential spectrum (:meth:`LinearDDE.essential_abscissa`)
+also bounds the spectral abscissa: with :math:`|A| \\ge 1` the equation is reported
+unstable whatever the truncated matrix says.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..model.dde import LinearDDE
+from .characteristic import newton_polish
+from .galerkin import DEFAULT_MODES, galerkin_eigenvalues, galerkin_operator
+from .reduced import rightmost_fast
+from .rootcount import count_roots_right_of
+from .roots import RightmostResult, choose_rightmost, upper_half
+
+__all__ = [
+    "METHODS",
+    "RightmostResult",
+    "galerkin_eigenvalues",
+    "missed_roots",
+    "rightmost",
+    "rightmost_loop",
+]
+
+#: Values of the ``method`` keyword of :func:`rightmost`.
+METHODS = ("fast", "eig")
+
+
+def rightmost(
+    dde: LinearDDE,
+    modes: int = DEFAULT_MODES,
+    *,
+    k: int = 1,
+    polish: bool = True,
+    candidates: int = 4,
+    rtol: float = 1e-2,
+    method: str = "fast",
+) -> RightmostResult:
+    """Rightmost characteristic roots of every equation of a batch.
+
+    Parameters
+    ----------
+    dde : LinearDDE
+        A batch of equations sharing their delays.
+    modes : int
+        Galerkin order N (basis functions per state).
+    k : int
+        How many rightmost roots (one per conjugate pair) to return in ``roots``.
+    polish : bool
+        Newton-polish on the exact characteristic function.
+    candidates : int
+        How many rightmost Galerkin eigenvalues are polished to find the rightmost
+        exact root when the first is spurious (at least ``k``).
+    rtol : float
+        A polished root farther than ``rtol * (1 + |λ_G|)`` from its Galerkin start
+        ``λ_G`` counts as a different root (the start was spurious).
+    method : {"fast", "eig"}
+        How the Galerkin eigenvalues are computed. ``"eig"`` is the reference: one
+        stacked :func:`numpy.linalg.eigvals` on the full :math:`2N \\times 2N`
+        matrices :math:`L`. ``"fast"`` (default) gets the same eigenvalues from the
+        :math:`(N+1) \\times (N+1)` matrices of :mod:`delaystab.spectrum.reduced`
+        plus the :math:`N-1` eigenvalues every :math:`L` of the same delays shares, and
+        polishes only the candidates that can still be chosen; the result has the
+        same semantics (same root, ``flagged``, residual).
+    """
+    if method not in METHODS:
+        raise ValueError(f"method must be one of {METHODS}, got {method!r}")
+    if method == "fast":
+        return rightmost_fast(
+            dde, modes, k=k, polish=polish, candidates=candidates, rtol=rtol
+        )
+    if k < 1:
+        raise ValueError(f"k must be >= 1, got {k!r}")
+    ncand = max(k, candidates) if polish else k
+    ev = galerkin_eigenvalues(dde, modes)
+    gal = upper_half(ev, ncand)
+    essential = dde.essential_abscissa()
+    if not polish:
+        top = gal[..., 0]
+        return RightmostResult(
+            gal[..., :k],
+            gal[..., :k].copy(),
+            np.full(dde.shape, np.nan),
+            top,
+            np.zeros(dde.shape, bool),
+            essential,
+            modes,
+        )
+    pol = newton_polish(dde, np.nan_to_num(gal, nan=0.0))
+    roots_sorted, residual, root, flagged = choose_rightmost(
+        gal, pol.root, pol.residual, pol.converged, True, k, rtol
+    )
+    return RightmostResult(
+        gal[..., :k], roots_sorted, residual, root, flagged, essential, modes
+    )
+
+
+def rightmost_loop(dde: LinearDDE, modes: int = DEFAULT_MODES) -> np.ndarray:
+    """Reference: the rightmost Galerkin eigenvalue, one equation at a time.
+
+    A plain per-point loop (assemble, :func:`numpy.linalg.eigvals`, take the
+    eigenvalue of largest real part with Im ≥ 0); kept as the slow but obviously
+    right reference for tests and benchmarks.
+    """
+    flat = dde.ravel()
+    op = galerkin_operator(dde.delays, modes)
+    out = np.empty(flat.size, dtype=complex)
+    for i in range(flat.size):
+        ev = np.linalg.eigvals(op.assemble(flat[i]))
+        ev = ev[ev.imag >= 0]
+        out[i] = ev[np.argmax(ev.real)]
+    return out.reshape(dde.shape)
+
+
+def missed_roots(
+    dde: LinearDDE, result: RightmostResult, mask=None, *, margin: float = 1e-6
+) -> np.ndarray:
+    """Exact roots to the right of each reported rightmost root (argument principle).
+
+    For every equation where ``mask`` is true (default: where ``result.flagged``),
+    count the roots of :math:`\\Delta` with real part above
+    :math:`\\alpha + \\delta`, :math:`\\alpha` the reported spectral abscissa and
+    :math:`\\delta` = ``margin`` · (1 + |α|), with
+    :func:`~delaystab.spectrum.rootcount.count_roots_right_of` on the shifted equation
+    (:meth:`LinearDDE.shifted`), which needs no Galerkin matrix. 0 confirms the
+    reported root as the rightmost; a positive count means a root was missed;
+    -1 means the count is undetermined (a root on the line). Unchecked
+    equations get 0.
+    """
+    mask = result.flagged if mask is None else np.asarray(mask, bool)
+    alpha = result.spectral_abscissa
+    out = np.zeros(dde.shape, dtype=int)
+    check = mask & np.isfinite(alpha)
+    out[mask & ~np.isfinite(alpha)] = -1
+    if np.any(check):
+        sub = dde[check] if dde.shape else dde
+        a = alpha[check]
+        out[check] = count_roots_right_of(sub.shifted(a + margin * (1 + np.abs(a))))
+    return out

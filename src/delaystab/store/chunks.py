@@ -1,0 +1,95 @@
+"""The HDF5 layout of an area-map chunk file (one job's output).
+
+One dataset per quantity with a leading ``combo`` axis (one entry per (τ_b, τ_e)
+combination of the chunk); the closed-form boundary of combination ``i`` in
+``boundary/{i:03d}`` and the outline of its stable set in ``outline/{i:03d}``, each
+an (m, 2) array of (K_pe, K_de) in N·m/rad and N·m·s/rad with NaN rows between
+pieces. Metadata of every dataset comes from :mod:`~delaystab.store.registry`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import h5py
+import numpy as np
+
+from .atomic import atomic_path
+from .registry import VARIABLES
+
+__all__ = ["ARRAYS", "CHUNK_FORMAT", "SCALARS", "read_chunk", "write_chunk"]
+
+#: Format version of the chunk files (2: ``outline`` group added).
+CHUNK_FORMAT = 2
+
+#: Per-combination scalars, in file order.
+SCALARS = (
+    "tau_b",
+    "tau_e",
+    "area",
+    "area_error",
+    "area_grid",
+    "empty",
+    "max_residual",
+    "mode_disagreement",
+    "flagged_points",
+    "unverified_points",
+)
+#: Per-combination arrays (the margin map and its axes), compressed.
+ARRAYS = ("Kpe", "Kde", "spectral_abscissa", "frequency")
+#: Groups of per-combination polylines.
+POLYLINES = ("boundary", "outline")
+
+
+def write_chunk(
+    path,
+    fields: Mapping[str, np.ndarray],
+    polylines: Mapping[str, Sequence[np.ndarray]],
+    attrs: Mapping[str, Any],
+) -> None:
+    """Write one chunk file atomically.
+
+    Parameters
+    ----------
+    path : path
+        Target file.
+    fields : mapping
+        Every name of :data:`SCALARS` (shape ``(n,)``) and :data:`ARRAYS`
+        (leading axis ``n``).
+    polylines : mapping
+        ``boundary`` and ``outline``: ``n`` arrays of shape (m, 2) each.
+    attrs : mapping
+        File attributes (provenance, gains, chunk id).
+    """
+    with atomic_path(path) as tmp, h5py.File(tmp, "w", track_order=True) as f:
+        for key, val in attrs.items():
+            f.attrs[key] = val
+        f.attrs["chunk_format"] = CHUNK_FORMAT
+        for name in SCALARS:
+            f.create_dataset(name, data=np.asarray(fields[name]), track_times=False)
+        for name in ARRAYS:
+            f.create_dataset(
+                name,
+                data=np.asarray(fields[name]),
+                track_times=False,
+                compression="gzip",
+                shuffle=True,
+            )
+        for group in POLYLINES:
+            g = f.create_group(group)
+            for i, line in enumerate(polylines[group]):
+                g.create_dataset(f"{i:03d}", data=line, track_times=False)
+        for name in (*SCALARS, *ARRAYS):
+            f[name].attrs.update(VARIABLES[name].attrs)
+
+
+def read_chunk(path) -> dict[str, Any]:
+    """A chunk file as a dict of arrays, the polyline lists, and ``attrs``."""
+    with h5py.File(path, "r") as f:
+        out: dict[str, Any] = {name: f[name][()] for name in (*SCALARS, *ARRAYS)}
+        for group in POLYLINES:
+            if group in f:
+                out[group] = [f[group][k][()] for k in sorted(f[group])]
+        out["attrs"] = dict(f.attrs)
+    return out

@@ -1,0 +1,222 @@
+"""The one registry of variable names, units and long names.
+
+Every writer (chunk files, ``areas.nc``, chart and boundary datasets, τ_e* files)
+and every reader or figure takes a variable's metadata from here, so a name means
+the same quantity, in the same units, everywhere. Units are UDUNITS strings as CF
+asks; ``symbol`` and ``unit_label`` are what a figure prints.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from types import MappingProxyType
+
+__all__ = ["AREA_UNITS", "VARIABLES", "Variable", "attrs", "axis_attrs", "label"]
+
+#: Units of an area in the (K_pe, K_de) plane: (N m rad-1)(N m s rad-1).
+AREA_UNITS = "N2 m2 s rad-2"
+
+
+@dataclass(frozen=True)
+class Variable:
+    """Metadata of one variable.
+
+    Attributes
+    ----------
+    long_name : str
+        CF ``long_name``.
+    units : str
+        CF ``units`` (UDUNITS syntax; ``"1"`` for counts, flags and ratios).
+    symbol : str
+        Short name for plot labels (matplotlib mathtext allowed).
+    unit_label : str
+        Units as a figure prints them (``""``: dimensionless, not printed).
+    """
+
+    long_name: str
+    units: str
+    symbol: str = ""
+    unit_label: str = ""
+
+    @property
+    def attrs(self) -> dict[str, str]:
+        """``{"long_name": ..., "units": ...}`` for a dataset variable."""
+        return {"long_name": self.long_name, "units": self.units}
+
+    @property
+    def label(self) -> str:
+        """Axis or colorbar label: symbol (or long name) and units."""
+        text = self.symbol or self.long_name
+        return f"{text} ({self.unit_label})" if self.unit_label else text
+
+
+_AREA = ("N²·m²·s/rad²",)
+
+VARIABLES = MappingProxyType(
+    {
+        # delays and gain sets
+        "tau_b": Variable("reflex delay tau_b", "s", r"reflex delay $\tau_b$", "s"),
+        "tau_e": Variable(
+            "exoskeleton delay tau_e", "s", r"exoskeleton delay $\tau_e$", "s"
+        ),
+        "gains": Variable("reflex gain set", "1", "reflex gains"),
+        "Kpb_bar": Variable(
+            "reflex activation gain Kpb_bar", "rad-1", r"$\bar K_{pb}$", "1/rad"
+        ),
+        "Kdb_bar": Variable(
+            "reflex activation gain Kdb_bar", "s rad-1", r"$\bar K_{db}$", "s/rad"
+        ),
+        "Kpb": Variable(
+            "pendulum proportional gain K_pb", "N m rad-1", "$K_{pb}$", "N·m/rad"
+        ),
+        "Kdb": Variable(
+            "pendulum derivative gain K_db", "N m s rad-1", "$K_{db}$", "N·m·s/rad"
+        ),
+        "Kab": Variable(
+            "pendulum acceleration gain K_ab",
+            "N m s2 rad-1",
+            "$K_{ab}$",
+            "N·m·s²/rad",
+        ),
+        "P": Variable("delayed position coefficient P_j", "s-2", "$P_j$", "1/s²"),
+        "D": Variable("delayed velocity coefficient D_j", "s-1", "$D_j$", "1/s"),
+        "Kpe": Variable(
+            "exoskeleton proportional gain K_pe", "N m rad-1", "$K_{pe}$", "N·m/rad"
+        ),
+        "Kde": Variable(
+            "exoskeleton derivative gain K_de",
+            "N m s rad-1",
+            "$K_{de}$",
+            "N·m·s/rad",
+        ),
+        # the rightmost root
+        "spectral_abscissa": Variable(
+            "real part of the rightmost characteristic root",
+            "s-1",
+            r"Re $\lambda_{\mathrm{rightmost}}$",
+            "1/s",
+        ),
+        "frequency": Variable(
+            "angular frequency |Im| of the rightmost root",
+            "rad s-1",
+            r"|Im $\lambda_{\mathrm{rightmost}}$|",
+            "rad/s",
+        ),
+        "residual": Variable(
+            "|characteristic function| at the polished root",
+            "s-2",
+            r"$|\Delta(\lambda)|$",
+            "1/s²",
+        ),
+        "abs_D_lambda_N": Variable(
+            "|Delta| at the rightmost Galerkin eigenvalue (no polishing)",
+            "s-2",
+            r"$|\Delta(\lambda_N)|$",
+            "1/s²",
+        ),
+        "flagged": Variable(
+            "rightmost Galerkin eigenvalue spurious (1) or not (0)", "1"
+        ),
+        # stable sets and their areas
+        "area": Variable(
+            "exact area of the stable set in the (Kpe, Kde) window",
+            AREA_UNITS,
+            "area",
+            *_AREA,
+        ),
+        "area_grid": Variable(
+            "area of {spectral_abscissa < 0} on the margin map",
+            AREA_UNITS,
+            "grid area",
+            *_AREA,
+        ),
+        "area_error": Variable(
+            "error estimate of the exact area", AREA_UNITS, "area error", *_AREA
+        ),
+        "log10_area": Variable(
+            "log10 of the exact area (NaN where empty)",
+            "1",
+            r"$\log_{10}$ area (N²·m²·s/rad²)",
+        ),
+        "empty": Variable("stable set empty (1) or not (0)", "1"),
+        # numerical health
+        "max_residual": Variable("largest |Delta| at polished rightmost roots", "s-2"),
+        "mode_disagreement": Variable(
+            "largest |alpha_N - alpha_N+offset| at sampled points", "s-1"
+        ),
+        "flagged_points": Variable(
+            "margin-map points with a spurious rightmost Galerkin eigenvalue", "1"
+        ),
+        "unverified_points": Variable(
+            "flagged points whose root the argument principle did not confirm "
+            "as the rightmost",
+            "1",
+        ),
+        "health": Variable(
+            "numerical health: 0 healthy, else bit mask of exceeded tolerances", "1"
+        ),
+        # largest tolerable exoskeleton delay
+        "tau_e_max": Variable(
+            "largest tolerable exoskeleton delay tau_e* (NaN: stabilizable on all "
+            "of the scanned range)",
+            "s",
+            r"largest tolerable exoskeleton delay $\tau_e^*$",
+            "s",
+        ),
+        "unbounded": Variable("stable set non-empty for every scanned tau_e (1)", "1"),
+        "intervals": Variable("stabilizable tau_e intervals 'start-end;...'", "s"),
+        # boundary curves (CF ragged arrays)
+        "omega": Variable(
+            "crossing frequency: roots +-i omega on the boundary", "rad s-1"
+        ),
+        "branch_size": Variable("number of points of each omega > 0 branch piece", "1"),
+        "ring_size": Variable("number of vertices of each stable-set ring", "1"),
+        "ring_polygon": Variable("index of the polygon the ring belongs to", "1"),
+        "ring_is_hole": Variable("1 for a hole, 0 for an outer ring", "1"),
+    }
+)
+
+#: Long names of variables that hold one coordinate of a curve in a gain plane;
+#: ``{axis}`` is the gain's name, the units are the gain's.
+_PER_AXIS = MappingProxyType(
+    {
+        "boundary": "closed-form boundary of the stable set, {axis}",
+        "dsubdivision": "D-subdivision curves, {axis}",
+        "line": "omega = 0 boundary: the line {axis} = const",
+        "region": "stable set polygons, {axis}",
+        "gain": "gain {axis}",
+    }
+)
+
+
+def attrs(name: str, **extra: object) -> dict[str, object]:
+    """CF attributes of registered variable ``name`` (plus ``extra``).
+
+    Raises
+    ------
+    KeyError
+        If ``name`` is not registered (a writer must not invent metadata).
+    """
+    try:
+        var = VARIABLES[name]
+    except KeyError:
+        raise KeyError(f"variable {name!r} is not in the metadata registry") from None
+    return {**var.attrs, **extra}
+
+
+def axis_attrs(kind: str, axis: str) -> dict[str, str]:
+    """Attributes of a curve coordinate along gain ``axis`` (e.g. ``boundary_x``).
+
+    ``kind`` is one of ``boundary``, ``dsubdivision``, ``line``, ``region``,
+    ``gain``; the units are those of the registered gain ``axis``.
+    """
+    return {
+        "long_name": _PER_AXIS[kind].format(axis=axis),
+        "units": VARIABLES[axis].units,
+    }
+
+
+def label(name: str) -> str:
+    """The plot label of registered variable ``name`` (a plain name if unknown)."""
+    var = VARIABLES.get(name)
+    return var.label if var is not None else name

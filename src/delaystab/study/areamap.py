@@ -1,0 +1,178 @@
+"""The Fig. 7 parameter study: one area-map combination, and a chunk of them.
+
+One *combination* is a gain set (K̄pb, K̄db) with a reflex delay τ_b and an
+exoskeleton delay τ_e. For each combination a job computes
+
+* the stable set in the (K_pe, K_de) plane from the closed-form boundary
+  (:func:`delaystab.geometry.exoskeleton_region`): its exact area and curves;
+* a *margin map*: the rightmost root on a grid over a window fitted to that set;
+* the grid area of the margin map (sub-cell accuracy), as a cross-check;
+* numerical health: the largest polish residual, the agreement of N with N + 4 at
+  sampled points, and the number of points whose rightmost Galerkin eigenvalue
+  was spurious.
+
+:func:`chunk_fields` lays a chunk's results out for
+:func:`delaystab.store.chunks.write_chunk`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from threadpoolctl import threadpool_limits
+
+from ..geometry.grid_area import grid_area
+from ..geometry.outline import boundary_polyline, padded_window, region_outline
+from ..geometry.regions import exoskeleton_region
+from ..model.models import BodyConstants, assisted_model
+from ..spectrum.rightmost import missed_roots, rightmost
+from ..store.chunks import ARRAYS, SCALARS
+from ..store.provenance import provenance_attrs
+
+__all__ = [
+    "ComboResult",
+    "chunk_attrs",
+    "chunk_fields",
+    "compute_chunk",
+    "compute_combination",
+]
+
+
+@dataclass(frozen=True, eq=False)
+class ComboResult:
+    """Everything computed for one (gains, τ_b, τ_e) combination."""
+
+    tau_b: float
+    tau_e: float
+    area: float
+    area_error: float
+    area_grid: float
+    empty: bool
+    Kpe: np.ndarray
+    Kde: np.ndarray
+    spectral_abscissa: np.ndarray
+    frequency: np.ndarray
+    max_residual: float
+    mode_disagreement: float
+    flagged_points: int
+    unverified_points: int
+    boundary: np.ndarray = field(repr=False)
+    outline: np.ndarray = field(repr=False)
+
+
+def compute_combination(
+    Kpb_bar: float,
+    Kdb_bar: float,
+    tau_b: float,
+    tau_e: float,
+    *,
+    modes: int,
+    resolution: int,
+    window: str,
+    constants: BodyConstants,
+    health_modes_offset: int,
+) -> ComboResult:
+    """Exact region, margin map and health of one combination (see module doc)."""
+    c = constants
+    region = exoskeleton_region(
+        Kpb_bar, Kdb_bar, tau_b, tau_e, window=window, constants=c
+    )
+    x0, x1, y0, y1 = padded_window(region.bbox, nonnegative=window == "first-quadrant")
+    kpe, kde = np.linspace(x0, x1, resolution), np.linspace(y0, y1, resolution)
+    P, D = np.meshgrid(kpe, kde, indexing="ij")
+    dde = assisted_model(Kpb_bar, Kdb_bar, tau_b, P, D, tau_e, c)
+    res = rightmost(dde, modes)
+    alpha = res.spectral_abscissa
+    area_grid = grid_area(kpe, kde, alpha)
+    # N vs N + offset on a fixed 5 x 5 sub-grid
+    idx = np.linspace(0, resolution - 1, 5).round().astype(int)
+    sample = np.ix_(idx, idx)
+    hi = rightmost(dde[sample], modes + health_modes_offset)
+    both = ~res.flagged[sample] & ~hi.flagged
+    dis = np.abs(alpha[sample] - hi.spectral_abscissa)[both]
+    finite_res = res.residual[~res.flagged & np.isfinite(res.residual)]
+    return ComboResult(
+        tau_b=float(tau_b),
+        tau_e=float(tau_e),
+        area=float(region.area),
+        area_error=float(region.error_estimate),
+        area_grid=float(area_grid),
+        empty=bool(region.empty),
+        Kpe=kpe,
+        Kde=kde,
+        spectral_abscissa=alpha,
+        frequency=res.frequency,
+        max_residual=float(finite_res.max()) if finite_res.size else 0.0,
+        mode_disagreement=float(dis.max()) if dis.size else 0.0,
+        flagged_points=int(res.flagged.sum()),
+        unverified_points=int(np.count_nonzero(missed_roots(dde, res))),
+        boundary=boundary_polyline(region),
+        outline=region_outline(region, oriented=True),
+    )
+
+
+def compute_chunk(
+    Kpb_bar: float,
+    Kdb_bar: float,
+    combos: Sequence[tuple[float, float]],
+    *,
+    threads: int = 1,
+    **kwargs: Any,
+) -> list[ComboResult]:
+    """:func:`compute_combination` for every (τ_b, τ_e) of a chunk.
+
+    ``threads`` worker threads share the combinations; BLAS is pinned to one thread
+    per worker, so the numbers do not depend on ``threads`` (bit for bit).
+    """
+
+    def one(tb_te: tuple[float, float]) -> ComboResult:
+        return compute_combination(Kpb_bar, Kdb_bar, tb_te[0], tb_te[1], **kwargs)
+
+    with threadpool_limits(limits=1):
+        if threads <= 1 or len(combos) == 1:
+            return [one(tt) for tt in combos]
+        with ThreadPoolExecutor(max_workers=threads) as pool:
+            return list(pool.map(one, combos))
+
+
+def chunk_fields(
+    results: Sequence[ComboResult],
+) -> tuple[dict[str, np.ndarray], dict[str, list[np.ndarray]]]:
+    """A chunk's results as the fields and polylines of its file."""
+    fields = {name: np.array([getattr(r, name) for r in results]) for name in SCALARS}
+    fields.update(
+        {name: np.stack([getattr(r, name) for r in results]) for name in ARRAYS}
+    )
+    polylines = {
+        "boundary": [r.boundary for r in results],
+        "outline": [r.outline for r in results],
+    }
+    return fields, polylines
+
+
+def chunk_attrs(
+    gains: str,
+    pair: Sequence[float],
+    chunk: int,
+    *,
+    modes: int,
+    resolution: int,
+    window: str,
+    config: Mapping[str, Any] | None,
+) -> dict[str, Any]:
+    """Attributes of a chunk file (provenance included)."""
+    return {
+        "gains": gains,
+        "Kpb_bar": float(pair[0]),
+        "Kdb_bar": float(pair[1]),
+        "chunk": int(chunk),
+        "resolution": int(resolution),
+        "window": window,
+        **provenance_attrs(
+            modes=modes, config=config, what=f"area map {gains} chunk {chunk}"
+        ),
+    }

@@ -1,0 +1,98 @@
+"""τ_e* against the reflex delay for one gain set, as a dataset and table rows."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import numpy as np
+import xarray as xr
+
+from ..geometry.tau_e_max import tau_e_max
+from ..model.models import BodyConstants
+from ..store.provenance import provenance_attrs
+from ..store.registry import attrs
+
+__all__ = ["TAU_E_MAX_HEADER", "tau_e_max_dataset", "tau_e_max_rows"]
+
+
+def tau_e_max_dataset(
+    gains: str,
+    pair: Sequence[float],
+    tau_b: Sequence[float],
+    *,
+    scan_points: int,
+    constants: BodyConstants,
+    config: Mapping[str, Any] | None = None,
+    log=None,
+) -> xr.Dataset:
+    """τ_e* and the stabilizable τ_e intervals at every τ_b of one gain set.
+
+    ``tau_e_max`` is NaN (and ``unbounded`` 1) where the first-quadrant stable set
+    is non-empty on the whole scanned range; ``intervals`` is ``"start-end;..."``.
+    ``log``, if given, is called with each τ_b's result.
+    """
+    tbs = np.asarray(tau_b, float)
+    star = np.full(tbs.size, np.nan)
+    unbounded = np.zeros(tbs.size, dtype=np.int8)
+    intervals = []
+    for i, tb in enumerate(tbs):
+        r = tau_e_max(
+            pair[0], pair[1], float(tb), constants=constants, scan_points=scan_points
+        )
+        if r.tau_e_max is None:
+            unbounded[i] = 1
+        else:
+            star[i] = r.tau_e_max
+        intervals.append(";".join(f"{a:.6f}-{b:.6f}" for a, b in r.intervals))
+        if log is not None:
+            log(float(tb), r)
+    return xr.Dataset(
+        {
+            "tau_e_max": ("tau_b", star, attrs("tau_e_max")),
+            "unbounded": ("tau_b", unbounded, attrs("unbounded")),
+            "intervals": (
+                "tau_b",
+                np.array(intervals, dtype=object),
+                attrs("intervals"),
+            ),
+        },
+        coords={"tau_b": ("tau_b", tbs, attrs("tau_b"))},
+        attrs={
+            "gains": gains,
+            "Kpb_bar": float(pair[0]),
+            "Kdb_bar": float(pair[1]),
+            **provenance_attrs(config=config, what="tau_e_max"),
+        },
+    )
+
+
+#: Header of ``results/tables/tau_e_max.csv``.
+TAU_E_MAX_HEADER = (
+    "gains",
+    "Kpb_bar",
+    "Kdb_bar",
+    "tau_b_s",
+    "tau_e_max_s",
+    "unbounded",
+    "intervals_s",
+)
+
+
+def tau_e_max_rows(ds: xr.Dataset) -> list[list[Any]]:
+    """Table rows (:data:`TAU_E_MAX_HEADER`), one per τ_b of a dataset."""
+    rows = []
+    for i, tb in enumerate(ds.tau_b.values):
+        t = float(ds.tau_e_max[i])
+        rows.append(
+            [
+                ds.attrs["gains"],
+                ds.attrs["Kpb_bar"],
+                ds.attrs["Kdb_bar"],
+                float(tb),
+                "" if np.isnan(t) else repr(t),
+                int(ds.unbounded[i]),
+                str(ds.intervals.values[i]),
+            ]
+        )
+    return rows

@@ -1,0 +1,238 @@
+"""The workflow configuration: schema defaults, then the checks a schema cannot make.
+
+``workflow/schemas/config.schema.yaml`` (this package's ``config.schema.yaml``) fixes
+types, ranges and every default. :func:`validate_config` applies it with
+Snakemake's ``validate(..., set_default=True)`` and then :func:`check_config` checks
+what the schema cannot express (a stop below its start, names that must exist). Every
+mistake becomes one :class:`ConfigError` naming the key path, the value and what is
+allowed, before any job starts.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from jsonschema.exceptions import ValidationError, best_match
+from snakemake.exceptions import WorkflowError
+from snakemake.utils import validate
+
+from .schema import SCHEMA_PATH
+
+__all__ = [
+    "ConfigError",
+    "axis_values",
+    "check_config",
+    "chunk_combinations",
+    "validate_config",
+]
+
+
+class ConfigError(ValueError):
+    """A configuration value is invalid; the message names the key path."""
+
+
+def _fail(path: str, value: Any, allowed: str) -> None:
+    raise ConfigError(f"config key '{path}': got {value!r}; {allowed}")
+
+
+# ------------------------------------------------------------------ schema
+def validate_config(config: dict[str, Any], schema: str | Path = SCHEMA_PATH) -> None:
+    """Apply the schema (types, ranges, defaults) to ``config`` in place, then
+    :func:`check_config`; raise :class:`ConfigError` naming the first bad key.
+
+    The schema is applied by :func:`snakemake.utils.validate` with
+    ``set_default=True``, so every key the user leaves out gets its documented
+    default.
+    """
+    try:
+        validate(config, str(Path(schema).resolve()), set_default=True)
+    except WorkflowError as err:
+        # snakemake raises its WorkflowError while handling jsonschema's error
+        cause = err.__context__
+        if not isinstance(cause, ValidationError):  # pragma: no cover - defensive
+            raise ConfigError(f"config: {err}") from None
+        raise ConfigError(_describe(best_match([cause]))) from None
+    check_config(config)
+
+
+def _key_path(parts: Sequence[Any]) -> str:
+    out = ""
+    for p in parts:
+        out += f"[{p}]" if isinstance(p, int) else (f".{p}" if out else str(p))
+    return out
+
+
+def _describe(error: ValidationError) -> str:
+    """One line naming the key path of a schema error, its value, what is allowed."""
+    path = _key_path(error.absolute_path)
+    v, arg = error.validator, error.validator_value
+    value = error.instance
+    if v == "additionalProperties":
+        extra = sorted(set(value) - set(error.schema.get("properties", {})))
+        key = _key_path([*error.absolute_path, extra[0]]) if extra else path
+        allowed = ", ".join(sorted(error.schema.get("properties", {})))
+        return (
+            f"config key '{key}': unknown key; allowed keys here: {allowed}"
+            if allowed
+            else f"config key '{key}': unknown key"
+        )
+    if v == "required":
+        missing = [k for k in arg if k not in value]
+        return f"config key '{_key_path([*error.absolute_path, missing[0]])}': " + (
+            "this key is required"
+        )
+    if "propertyNames" in error.schema_path:
+        return (
+            f"config key '{_key_path([*error.absolute_path, value])}': gain-set names "
+            "must be an ASCII letter followed by ASCII letters, digits or underscores"
+        )
+    return f"config key '{path}': got {_short(value)}; {_allowed(v, arg, error)}"
+
+
+def _allowed(v: str, arg: Any, error: ValidationError) -> str:
+    """What a schema keyword allows, in words."""
+    kind = "an integer" if error.schema.get("type") == "integer" else "a number"
+    if v == "type":
+        return (
+            f"expected {_TYPES.get(arg, arg)}"
+            if isinstance(arg, str)
+            else error.message
+        )
+    if v == "exclusiveMinimum":
+        return f"expected {kind} > {arg}"
+    if v == "minimum":
+        return f"expected {kind} >= {arg}"
+    if v == "maximum":
+        return f"expected {kind} <= {arg}"
+    if v == "enum":
+        return "expected one of " + ", ".join(map(str, arg))
+    if v == "minItems":
+        return f"expected at least {arg} value(s)"
+    if v == "maxItems":
+        return f"expected at most {arg} values"
+    if v == "uniqueItems":
+        return "values must be distinct"
+    if v == "minProperties":
+        return "expected a non-empty mapping"
+    if v == "pattern":
+        return (
+            "gain-set names must be an ASCII letter followed by ASCII letters, "
+            "digits or underscores"
+        )
+    if v == "oneOf":
+        return "expected {start, stop, num} or a list of numbers"
+    return error.message
+
+
+_TYPES = {
+    "number": "a number",
+    "integer": "an integer",
+    "object": "a mapping",
+    "array": "a list",
+    "string": "a string",
+}
+
+
+def _short(value: Any) -> str:
+    if isinstance(value, (list, tuple)) and len(value) > 8:
+        return f"<{len(value)} values>"
+    return repr(value)
+
+
+# ---------------------------------------------------------------- semantics
+def _number(path: str, value: Any) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        _fail(path, value, "expected a number")
+    if not math.isfinite(value):
+        _fail(path, value, "expected a finite number")
+    return float(value)
+
+
+def axis_values(path: str, spec: Any) -> np.ndarray:
+    """Values of a schema-valid axis: ``{start, stop, num}`` (inclusive) or a list.
+
+    Raises :class:`ConfigError` naming ``path`` for what the schema lets through:
+    non-finite values, ``stop < start``, ``num = 1`` with ``stop != start`` and
+    repeated values.
+    """
+    if isinstance(spec, Mapping):
+        start = _number(f"{path}.start", spec["start"])
+        stop = _number(f"{path}.stop", spec["stop"])
+        num = int(spec["num"])
+        if stop < start:
+            _fail(f"{path}.stop", spec["stop"], f"must be >= start ({start!r})")
+        if num == 1 and stop != start:
+            _fail(f"{path}.num", num, "must be >= 2 when stop differs from start")
+        return np.linspace(start, stop, num)
+    vals = [_number(f"{path}[{i}]", v) for i, v in enumerate(spec)]
+    if len(set(vals)) != len(vals):
+        _fail(path, spec, "values must be distinct")
+    return np.asarray(sorted(vals))
+
+
+def _known(path: str, names: Sequence[str], gains: Mapping[str, Any]) -> None:
+    for i, name in enumerate(names):
+        if name not in gains:
+            _fail(
+                f"{path}[{i}]",
+                name,
+                f"expected the name of a gain set in reflex_gains ({', '.join(gains)})",
+            )
+
+
+def _window(path: str, value: Sequence[float]) -> None:
+    lo, hi = (_number(f"{path}[{i}]", v) for i, v in enumerate(value))
+    if hi <= lo:
+        _fail(path, value, "expected [min, max] with min < max")
+
+
+def check_config(config: Mapping[str, Any]) -> None:
+    """What the schema cannot check, on a schema-valid config with its defaults.
+
+    Non-finite numbers (YAML ``.nan``, ``.inf``), axes with ``stop < start`` or
+    repeated values, chart windows with ``max <= min``, and gain-set names that are
+    not defined in ``reflex_gains``; raises :class:`ConfigError`.
+    """
+    gains = config["reflex_gains"]
+    for name, pair in gains.items():
+        for i, v in enumerate(pair):
+            _number(f"reflex_gains.{name}[{i}]", v)
+    for key, val in config["constants"].items():
+        _number(f"constants.{key}", val)
+    for key, val in config["health"].items():
+        _number(f"health.{key}", val)
+    a = config["area_map"]
+    _known("area_map.gains", a["gains"], gains)
+    axis_values("area_map.tau_b", a["tau_b"])
+    axis_values("area_map.tau_e", a["tau_e"])
+    t = config["tau_e_max"]
+    _known("tau_e_max.gains", t["gains"], gains)
+    axis_values("tau_e_max.tau_b", t["tau_b"])
+    c = config["charts"]
+    for fig in ("fig2", "fig3b"):
+        for key in ("Kpb", "Kdb"):
+            _window(f"charts.{fig}.{key}", c[fig][key])
+    _number("charts.fig2.Kab", c["fig2"]["Kab"])
+    _number("charts.fig2.tau", c["fig2"]["tau"])
+    _number("charts.fig3b.tau_b", c["fig3b"]["tau_b"])
+    _known("charts.fig3b.points", c["fig3b"]["points"], gains)
+    for fig in ("fig4", "fig5"):
+        for i, p in enumerate(c[fig]):
+            _known(f"charts.{fig}[{i}].gains", [p["gains"]], gains)
+            _number(f"charts.{fig}[{i}].tau_b", p["tau_b"])
+            _number(f"charts.{fig}[{i}].tau_e", p["tau_e"])
+
+
+def chunk_combinations(
+    tau_b: np.ndarray, tau_e: np.ndarray, chunk_size: int
+) -> list[list[tuple[int, int]]]:
+    """Split the (τ_b, τ_e) index grid into chunks, row-major, deterministically.
+
+    Returns a list of chunks, each a list of ``(i_b, i_e)`` index pairs.
+    """
+    pairs = [(i, j) for i in range(len(tau_b)) for j in range(len(tau_e))]
+    return [pairs[k : k + chunk_size] for k in range(0, len(pairs), chunk_size)]

@@ -1,0 +1,310 @@
+"""The plan of a workflow run: every job's spec and files, from a validated config.
+
+:class:`Plan` is what ``workflow/rules/common.smk`` asks: which chunks, charts and
+figures exist, what each job depends on (its spec), which files it reads and
+writes, and the targets of ``rule all``. Wildcards are constrained to exactly the
+configured names.
+"""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from functools import cached_property
+from typing import Any
+
+from ..model.models import BodyConstants
+from ..model.paper import REFLEX_POINTS
+from ..store import layout
+from ..study.health import HealthTolerances
+from .config import axis_values, chunk_combinations
+from .specs import (
+    AggregateSpec,
+    AreaMapChunkSpec,
+    ConvergenceSpec,
+    FigureSpec,
+    PanelChartSpec,
+    PendulumChartSpec,
+    ReflexChartSpec,
+    TauEMaxSpec,
+)
+
+__all__ = ["FIGURES", "FigureJob", "Plan", "panel_names"]
+
+#: Folder of the results, relative to the workflow's working directory.
+RESULTS = "results"
+
+
+def panel_names(prefix: str, n: int) -> list[str]:
+    """``fig4a``, ..., ``fig4z``, ``fig4aa``, ...: one chart name per panel."""
+    names = []
+    for i in range(n):
+        letters, k = "", i + 1
+        while k:
+            k, r = divmod(k - 1, 26)
+            letters = chr(97 + r) + letters
+        names.append(f"{prefix}{letters}")
+    return names
+
+
+@dataclass(frozen=True)
+class FigureJob:
+    """One figure rule: its name, inputs, outputs, report caption and spec."""
+
+    rule: str
+    name: str
+    inputs: dict[str, str | list[str]]
+    outputs: list[str]
+    caption: str
+    spec: FigureSpec
+
+
+#: The figures: (name, rule name, report caption file). Each is made by
+#: :data:`delaystab.figures.MAKERS`; its inputs and options come from the plan.
+FIGURES = (
+    ("fig2", "figure_2", "fig2.rst"),
+    ("fig3", "figure_3", "fig3.rst"),
+    ("fig4", "figure_4", "fig4.rst"),
+    ("fig5", "figure_5", "fig5.rst"),
+    ("fig6", "figure_6", "fig6.rst"),
+    ("fig7", "figure_7", "fig7.rst"),
+    ("tau_e_max", "figure_tau_e_max", "tau_e_max.rst"),
+)
+
+
+def _results(path: str) -> str:
+    return f"{RESULTS}/{path}"
+
+
+def _pair(value: Sequence[float]) -> tuple[float, float]:
+    return (float(value[0]), float(value[1]))
+
+
+class Plan:
+    """Everything the rules need from a validated configuration."""
+
+    def __init__(self, config: Mapping[str, Any]) -> None:
+        self.config = config
+        area = config["area_map"]
+        self.tau_b = axis_values("area_map.tau_b", area["tau_b"])
+        self.tau_e = axis_values("area_map.tau_e", area["tau_e"])
+        self.chunks = chunk_combinations(self.tau_b, self.tau_e, area["chunk_size"])
+        self.gains = list(area["gains"])
+        self.tau_e_max_gains = list(config["tau_e_max"]["gains"])
+        charts = config["charts"]
+        self.panels: dict[str, Mapping[str, Any]] = {}
+        for fig in ("fig4", "fig5"):
+            names = panel_names(fig, len(charts[fig]))
+            self.panels.update(zip(names, charts[fig], strict=True))
+        self.charts = ["fig2", "fig3b", *self.panels]
+
+    # --------------------------------------------------------------- helpers
+    @cached_property
+    def constants(self) -> BodyConstants:
+        return BodyConstants(
+            **{k: float(v) for k, v in self.config["constants"].items()}
+        )
+
+    @property
+    def modes(self) -> int:
+        return int(self.config["galerkin"]["modes"])
+
+    def pair(self, gains: str) -> tuple[float, float]:
+        return _pair(self.config["reflex_gains"][gains])
+
+    @staticmethod
+    def choice(names: Sequence[str]) -> str:
+        """A wildcard constraint that accepts exactly ``names``."""
+        return "|".join(re.escape(n) for n in names) or "(?!)"
+
+    def wildcard_constraints(self) -> dict[str, str]:
+        chunk_ids = [layout.chunk_id(k) for k in range(len(self.chunks))]
+        return {
+            "gains": self.choice(sorted(set(self.gains) | set(self.tau_e_max_gains))),
+            "chunk": self.choice(chunk_ids),
+            "chart": self.choice(self.charts),
+        }
+
+    # ----------------------------------------------------------------- files
+    def chunk_files(self, gains: str) -> list[str]:
+        return [_results(layout.chunk_file(gains, k)) for k in range(len(self.chunks))]
+
+    def all_chunk_files(self) -> dict[str, list[str]]:
+        return {g: self.chunk_files(g) for g in self.gains}
+
+    def chart_files(self, prefix: str) -> list[str]:
+        return [
+            _results(layout.chart_file(c)) for c in self.charts if c.startswith(prefix)
+        ]
+
+    def tau_e_max_files(self) -> list[str]:
+        return [_results(layout.tau_e_max_file(g)) for g in self.tau_e_max_gains]
+
+    def figure_files(self, name: str) -> list[str]:
+        formats = self.config["figures"]["formats"]
+        return [_results(layout.figure_file(name, ext)) for ext in formats]
+
+    def chunks_holding(
+        self, gains: str, combos: Sequence[tuple[int, int]]
+    ) -> list[str]:
+        """The chunk files of ``gains`` that hold the (i_b, i_e) index pairs."""
+        ks = sorted(
+            {
+                k
+                for k, chunk in enumerate(self.chunks)
+                for ib_ie in combos
+                if ib_ie in chunk
+            }
+        )
+        return [_results(layout.chunk_file(gains, k)) for k in ks]
+
+    # ----------------------------------------------------------------- specs
+    def chunk_spec(self, gains: str, chunk: str | int) -> AreaMapChunkSpec:
+        k = int(chunk)
+        area = self.config["area_map"]
+        return AreaMapChunkSpec(
+            gains=gains,
+            pair=self.pair(gains),
+            chunk=k,
+            combos=tuple(
+                (float(self.tau_b[i]), float(self.tau_e[j])) for i, j in self.chunks[k]
+            ),
+            modes=self.modes,
+            resolution=int(area["resolution"]),
+            window=str(area["window"]),
+            health_modes_offset=int(area["health_modes_offset"]),
+            constants=self.constants,
+        )
+
+    def aggregate_spec(self) -> AggregateSpec:
+        h = self.config["health"]
+        return AggregateSpec(
+            gains=tuple((g, self.pair(g)) for g in self.gains),
+            tau_b=tuple(float(t) for t in self.tau_b),
+            tau_e=tuple(float(t) for t in self.tau_e),
+            resolution=int(self.config["area_map"]["resolution"]),
+            modes=self.modes,
+            health=HealthTolerances(**{k: float(v) for k, v in h.items()}),
+        )
+
+    def chart_spec(
+        self, name: str
+    ) -> PendulumChartSpec | ReflexChartSpec | PanelChartSpec:
+        charts = self.config["charts"]
+        common = {
+            "name": name,
+            "resolution": int(charts["resolution"]),
+            "modes": self.modes,
+        }
+        if name == "fig2":
+            f = charts["fig2"]
+            return PendulumChartSpec(
+                **common,
+                Kab=float(f["Kab"]),
+                tau=float(f["tau"]),
+                window=(*_pair(f["Kpb"]), *_pair(f["Kdb"])),
+            )
+        if name == "fig3b":
+            f = charts["fig3b"]
+            return ReflexChartSpec(
+                **common,
+                constants=self.constants,
+                tau_b=float(f["tau_b"]),
+                window=(*_pair(f["Kpb"]), *_pair(f["Kdb"])),
+                points=tuple((p, self.pair(p)) for p in f["points"]),
+            )
+        p = self.panels[name]
+        return PanelChartSpec(
+            **common,
+            constants=self.constants,
+            gains=p["gains"],
+            pair=self.pair(p["gains"]),
+            tau_b=float(p["tau_b"]),
+            tau_e=float(p["tau_e"]),
+        )
+
+    def tau_e_max_spec(self, gains: str) -> TauEMaxSpec:
+        t = self.config["tau_e_max"]
+        return TauEMaxSpec(
+            gains=gains,
+            pair=self.pair(gains),
+            tau_b=tuple(float(x) for x in axis_values("tau_e_max.tau_b", t["tau_b"])),
+            scan_points=int(t["scan_points"]),
+            constants=self.constants,
+        )
+
+    def convergence_spec(self) -> ConvergenceSpec:
+        """Fig. 3(a) at P0 (the configured P0 if any, else the paper's)."""
+        gains = self.config["reflex_gains"]
+        pair = _pair(gains["P0"]) if "P0" in gains else REFLEX_POINTS["P0"]
+        return ConvergenceSpec(
+            pair=pair,
+            tau_b=float(self.config["charts"]["fig3b"]["tau_b"]),
+            constants=self.constants,
+            modes=tuple(range(2, 21)),
+        )
+
+    # --------------------------------------------------------------- figures
+    def figures(self) -> list[FigureJob]:
+        """One :class:`FigureJob` per row of :data:`FIGURES`."""
+        return [self._figure(name, rule, caption) for name, rule, caption in FIGURES]
+
+    def _figure(self, name: str, rule: str, caption: str) -> FigureJob:
+        inputs, options = self._figure_inputs(name)
+        spec = FigureSpec(name, int(self.config["figures"]["dpi"]), options)
+        return FigureJob(rule, name, inputs, self.figure_files(name), caption, spec)
+
+    def _figure_inputs(self, name: str) -> tuple[dict[str, Any], dict[str, Any]]:
+        if name == "fig2":
+            return {"charts": self.chart_files("fig2")}, {}
+        if name == "fig3":
+            points = {
+                p: list(self.pair(p)) for p in self.config["charts"]["fig3b"]["points"]
+            }
+            return (
+                {
+                    "charts": self.chart_files("fig3b"),
+                    "convergence": _results(layout.CONVERGENCE_TABLE),
+                },
+                {"points": points},
+            )
+        if name in ("fig4", "fig5"):
+            shown = sorted(
+                {self.panels[c]["gains"] for c in self.panels if c.startswith(name)}
+            )
+            what = "assisted model" if name == "fig4" else "exoskeleton stabilizes"
+            title = f"Fig. {name[-1]}: {what}, reflex gains {', '.join(shown)}"
+            return {"charts": self.chart_files(name)}, {"suptitle": title}
+        if name == "fig6":
+            gains = self.gains[0]
+            nb, ne = len(self.tau_b) - 1, len(self.tau_e) - 1
+            corners = [(0, 0), (0, ne), (nb, 0), (nb, ne)]
+            options = {
+                "gains": gains,
+                "tau_b": sorted({float(self.tau_b[0]), float(self.tau_b[-1])}),
+                "tau_e": sorted({float(self.tau_e[0]), float(self.tau_e[-1])}),
+            }
+            return {"chunks": self.chunks_holding(gains, corners)}, options
+        if name == "fig7":
+            return {"areas": _results(layout.AREAS)}, {}
+        if name == "tau_e_max":
+            return {"table": _results(layout.TAU_E_MAX_TABLE)}, {}
+        raise KeyError(name)  # pragma: no cover - FIGURES lists every name
+
+    # --------------------------------------------------------------- targets
+    def targets(self) -> list[str]:
+        """Every final output of ``rule all``."""
+        out = [
+            _results(p)
+            for p in (
+                layout.AREAS,
+                layout.AREAS_TABLE,
+                layout.TABLE1,
+                layout.CONVERGENCE_TABLE,
+                layout.TAU_E_MAX_TABLE,
+            )
+        ]
+        for job in self.figures():
+            out += job.outputs
+        return out

@@ -1,0 +1,174 @@
+"""Typed per-rule specs: exactly what each job depends on, and nothing more.
+
+Every rule gets one frozen dataclass. Snakemake sees it as plain data
+(:func:`to_params`: a dict of numbers, strings and lists, whose ``repr`` its
+``params`` rerun trigger compares), and the job's task turns it back into the
+dataclass (:func:`from_params`). Because a spec holds only what its job depends on,
+a config edit reruns only the jobs it concerns: ``figures.dpi`` only the figures, a
+gain set only its chunks, its charts, the aggregate and the figures that show it.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import typing
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import Any, TypeVar
+
+from ..model.models import BodyConstants
+from ..study.health import HealthTolerances
+
+__all__ = [
+    "AggregateSpec",
+    "AreaMapChunkSpec",
+    "ConvergenceSpec",
+    "FigureSpec",
+    "PanelChartSpec",
+    "PendulumChartSpec",
+    "ReflexChartSpec",
+    "TauEMaxSpec",
+    "from_params",
+    "to_params",
+]
+
+Pair = tuple[float, float]
+Window = tuple[float, float, float, float]
+S = TypeVar("S")
+
+
+@dataclass(frozen=True)
+class AreaMapChunkSpec:
+    """One area-map job: one gain set, a chunk of (τ_b, τ_e) combinations."""
+
+    gains: str
+    pair: Pair
+    chunk: int
+    combos: tuple[Pair, ...]
+    modes: int
+    resolution: int
+    window: str
+    health_modes_offset: int
+    constants: BodyConstants
+
+
+@dataclass(frozen=True)
+class AggregateSpec:
+    """The aggregate: the study's axes, gain sets and health tolerances."""
+
+    gains: tuple[tuple[str, Pair], ...]
+    tau_b: tuple[float, ...]
+    tau_e: tuple[float, ...]
+    resolution: int
+    modes: int
+    health: HealthTolerances
+
+
+@dataclass(frozen=True)
+class PendulumChartSpec:
+    """Chart ``fig2``: the PDA pendulum (Sec. II-A)."""
+
+    name: str
+    resolution: int
+    modes: int
+    Kab: float
+    tau: float
+    window: Window
+
+
+@dataclass(frozen=True)
+class ReflexChartSpec:
+    """Chart ``fig3b``: the unassisted reflex model (eq. 23)."""
+
+    name: str
+    resolution: int
+    modes: int
+    constants: BodyConstants
+    tau_b: float
+    window: Window
+    points: tuple[tuple[str, Pair], ...]
+
+
+@dataclass(frozen=True)
+class PanelChartSpec:
+    """A chart of Figs. 4–5: the assisted model (eq. 27) for one gain set."""
+
+    name: str
+    resolution: int
+    modes: int
+    constants: BodyConstants
+    gains: str
+    pair: Pair
+    tau_b: float
+    tau_e: float
+
+
+ChartSpec = PendulumChartSpec | ReflexChartSpec | PanelChartSpec
+
+
+@dataclass(frozen=True)
+class TauEMaxSpec:
+    """τ_e* against τ_b for one gain set."""
+
+    gains: str
+    pair: Pair
+    tau_b: tuple[float, ...]
+    scan_points: int
+    constants: BodyConstants
+
+
+@dataclass(frozen=True)
+class ConvergenceSpec:
+    """Fig. 3(a): |Δ(λ_N)| for N in ``modes`` of the reflex model at ``pair``."""
+
+    pair: Pair
+    tau_b: float
+    constants: BodyConstants
+    modes: tuple[int, ...]
+
+
+@dataclass(frozen=True)
+class FigureSpec:
+    """One figure: its maker's name, resolution and settings (not its inputs)."""
+
+    name: str
+    dpi: int
+    options: Mapping[str, Any] = dataclasses.field(default_factory=dict)
+
+
+# ------------------------------------------------------------------- codec
+def to_params(spec: Any) -> dict[str, Any]:
+    """A spec as plain data (nested dicts and lists) for Snakemake's ``params``."""
+    return _jsonable(dataclasses.asdict(spec))
+
+
+def _jsonable(value: Any) -> Any:
+    if isinstance(value, Mapping):
+        return {k: _jsonable(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_jsonable(v) for v in value]
+    return value
+
+
+def from_params(cls: type[S], data: Mapping[str, Any]) -> S:
+    """Rebuild spec ``cls`` from :func:`to_params` data (lists back to tuples)."""
+    hints = typing.get_type_hints(cls)
+    return cls(
+        **{f.name: _typed(hints[f.name], data[f.name]) for f in dataclasses.fields(cls)}
+    )
+
+
+def _typed(hint: Any, value: Any) -> Any:
+    if dataclasses.is_dataclass(hint):
+        return from_params(hint, value)
+    origin = typing.get_origin(hint)
+    if origin is tuple:
+        args = typing.get_args(hint)
+        if len(args) == 2 and args[1] is Ellipsis:
+            return tuple(_typed(args[0], v) for v in value)
+        return tuple(_typed(a, v) for a, v in zip(args, value, strict=True))
+    if hint is float:
+        return float(value)
+    if hint is int:
+        return int(value)
+    return value

@@ -1,0 +1,97 @@
+"""Config edits and the jobs they rerun: each spec holds exactly what its job uses.
+
+After one complete tiny run, each edit below is dry-run on top of it and the set
+of rules Snakemake plans must be exactly the expected one: a setting reruns the
+jobs that depend on it and nothing else.
+"""
+
+from __future__ import annotations
+
+import pytest
+
+from .conftest import TINY, planned_rules, snakemake
+
+pytestmark = pytest.mark.workflow
+
+FIGURES = {
+    "figure_2",
+    "figure_3",
+    "figure_4",
+    "figure_5",
+    "figure_6",
+    "figure_7",
+    "figure_tau_e_max",
+}
+
+# (yaml overlay on tiny.yaml, rules that must rerun); `all` always reruns when
+# anything does.
+RERUNS = [
+    ("figures:\n  dpi: 81\n", FIGURES),
+    # P2 is shown by its area map, the aggregate, chart fig5b, the Fig. 3b points
+    # and its tau_e* job; not by fig2, Fig. 4 (P0), Fig. 6 (P0) or the tables
+    (
+        "reflex_gains:\n  P2: [3.4, 1.6]\n",
+        {
+            "area_map_chunk",
+            "aggregate_areas",
+            "chart",
+            "tau_e_max",
+            "table_tau_e_max",
+            "figure_3",
+            "figure_5",
+            "figure_7",
+            "figure_tau_e_max",
+        },
+    ),
+    (
+        "charts:\n  resolution: 21\n",
+        {"chart", "figure_2", "figure_3", "figure_4", "figure_5"},
+    ),
+    ("health:\n  max_area_disagreement: 0.05\n", {"aggregate_areas", "figure_7"}),
+    (
+        "tau_e_max:\n  scan_points: 12\n",
+        {"tau_e_max", "table_tau_e_max", "figure_tau_e_max"},
+    ),
+    # the body constants enter every model but the pendulum's (fig2)
+    (
+        "constants:\n  mass: 61\n",
+        {
+            "area_map_chunk",
+            "aggregate_areas",
+            "chart",
+            "tau_e_max",
+            "table_tau_e_max",
+            "table_convergence",
+            *(FIGURES - {"figure_2"}),
+        },
+    ),
+    ("figures:\n  formats: [png]\n", set()),
+]
+
+
+@pytest.mark.parametrize(("overlay", "expected"), RERUNS, ids=[r[0] for r in RERUNS])
+def test_a_config_edit_reruns_exactly_the_jobs_that_use_it(
+    tiny_run, tmp_path, overlay, expected
+):
+    edit = tmp_path / "edit.yaml"
+    edit.write_text(overlay)
+    out = snakemake(tiny_run, "-n", "--configfile", str(TINY), str(edit))
+    planned = set(planned_rules(out.stdout + out.stderr)) - {"all"}
+    assert planned == expected, out.stdout[-3000:]
+
+
+def test_the_unchanged_config_reruns_nothing(tiny_run):
+    out = snakemake(tiny_run, "-n", "--configfile", str(TINY))
+    assert planned_rules(out.stdout + out.stderr) == {}
+    assert "Nothing to be done" in out.stdout + out.stderr
+
+
+def test_editing_one_gain_set_reruns_only_its_chunks_and_charts(tiny_run, tmp_path):
+    edit = tmp_path / "edit.yaml"
+    edit.write_text("reflex_gains:\n  P2: [3.4, 1.6]\n")
+    out = snakemake(tiny_run, "-n", "--configfile", str(TINY), str(edit))
+    jobs = [ln.strip() for ln in out.stdout.splitlines() if "wildcards:" in ln]
+    chunks = [j for j in jobs if "chunk=" in j]
+    charts = [j for j in jobs if "chart=" in j]
+    assert chunks and all("gains=P2" in j for j in chunks), jobs
+    assert sorted(charts) == ["wildcards: chart=fig3b", "wildcards: chart=fig5b"]
