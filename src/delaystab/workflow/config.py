@@ -176,12 +176,16 @@ def axis_values(path: str, spec: Any) -> np.ndarray:
 
 def _known(path: str, names: Sequence[str], gains: Mapping[str, Any]) -> None:
     for i, name in enumerate(names):
-        if name not in gains:
-            _fail(
-                f"{path}[{i}]",
-                name,
-                f"expected the name of a gain set in reflex_gains ({', '.join(gains)})",
-            )
+        _known_one(f"{path}[{i}]", name, gains)
+
+
+def _known_one(path: str, name: str, gains: Mapping[str, Any]) -> None:
+    if name not in gains:
+        _fail(
+            path,
+            name,
+            f"expected the name of a gain set in reflex_gains ({', '.join(gains)})",
+        )
 
 
 def _window(path: str, value: Sequence[float]) -> None:
@@ -222,7 +226,7 @@ def check_config(config: Mapping[str, Any]) -> None:
     _known("charts.fig3b.points", c["fig3b"]["points"], gains)
     for fig in ("fig4", "fig5"):
         for i, p in enumerate(c[fig]):
-            _known(f"charts.{fig}[{i}].gains", [p["gains"]], gains)
+            _known_one(f"charts.{fig}[{i}].gains", p["gains"], gains)
             _number(f"charts.{fig}[{i}].tau_b", p["tau_b"])
             _number(f"charts.{fig}[{i}].tau_e", p["tau_e"])
 

@@ -182,3 +182,26 @@ def test_every_command_has_help(command):
     out = run(command, "--help")
     assert out.returncode == 0
     assert "usage" in out.stdout
+
+
+def test_rightmost_with_an_undelayed_exoskeleton():
+    """--tau-e 0 puts the exoskeleton gains into the undelayed terms (was refused)."""
+    from delaystab.model.models import assisted_model
+    from delaystab.spectrum.rightmost import rightmost
+
+    out = run(
+        *"rightmost --tau-b 0.2 --kpb 2.13 --kdb 0.69 --tau-e 0 --kpe 5 --json".split()
+    )
+    assert out.returncode == 0, out.stderr
+    data = json.loads(out.stdout)
+    ref = rightmost(assisted_model(2.13, 0.69, 0.2, 5.0, 0.0, 0.0))
+    assert data["real"] == pytest.approx(float(ref.spectral_abscissa), abs=1e-12)
+    # and equals the reflex model with E reduced by K_pe / J
+    no_exo = rightmost(assisted_model(2.13, 0.69, 0.2, 0.0, 0.0, None))
+    assert data["real"] != pytest.approx(float(no_exo.spectral_abscissa), abs=1e-6)
+
+
+def test_exoskeleton_gains_without_a_delay_are_refused():
+    out = run(*"rightmost --tau-b 0.2 --kpb 2.13 --kdb 0.69 --kpe 5".split())
+    assert out.returncode == 2
+    assert "--tau-e" in out.stderr and len(out.stderr.strip().splitlines()) == 1
