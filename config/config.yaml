@@ -73,3 +73,10 @@ tau_e_max:             # largest tolerable exoskeleton delay against tau_b
 figures:
   formats: [png, pdf]
   dpi: 150
+
+limits:                # work the run may ask for, estimated before any job starts;
+                       # raise a limit deliberately for a large study on a cluster
+  max_combinations: 100000   # gain sets x tau_b x tau_e of the area map
+  max_cpu_hours: 100         # estimated CPU time of the whole run
+  max_job_memory_mb: 4000    # estimated memory of one job (MB)
+  max_delay_ratio: 1000      # longer / shorter delay of one model

@@ -4,12 +4,16 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from delaystab.model.models import BodyConstants
+from delaystab.store.atomic import write_netcdf
 from delaystab.store.chunks import write_chunk
 from delaystab.store.layout import chunk_file
+from delaystab.study.aggregate import aggregate
 from delaystab.study.areamap import chunk_attrs, chunk_fields, compute_chunk
+from delaystab.study.health import HealthTolerances
 
 #: (tau_b, tau_e) of the small study: P0 stable and unstable-unassisted P2.
 SMALL_COMBOS = ((0.15, 0.06), (0.15, 0.1), (0.2, 0.06), (0.2, 0.1))
@@ -48,8 +52,22 @@ def write_small_chunks(results: Path, gains: str, chunks) -> list[Path]:
 
 @pytest.fixture(scope="session")
 def small_results(tmp_path_factory) -> Path:
-    """A results folder with the area-map chunks of P0 and P2 (2 chunks each)."""
+    """A results folder with the area-map chunks of P0 and P2 (2 chunks each) and
+    their aggregate ``areas.nc``, written as the workflow writes them."""
     results = tmp_path_factory.mktemp("small") / "results"
-    for gains in SMALL_GAINS:
-        write_small_chunks(results, gains, [SMALL_COMBOS[:3], SMALL_COMBOS[3:]])
+    files = {
+        gains: write_small_chunks(results, gains, [SMALL_COMBOS[:3], SMALL_COMBOS[3:]])
+        for gains in SMALL_GAINS
+    }
+    ds = aggregate(
+        files,
+        SMALL_GAINS,
+        np.array([0.15, 0.2]),
+        np.array([0.06, 0.1]),
+        tolerances=HealthTolerances(1e-6, 1e-6, 0.0, 0.02),
+        resolution=SMALL_RESOLUTION,
+        modes=14,
+        results_dir=results,
+    )
+    write_netcdf(ds, results / "areas.nc")
     return results

@@ -15,36 +15,16 @@ import xarray as xr
 
 from delaystab.workflow.config import ConfigError, validate_config
 
-from .conftest import SNAKEMAKE, TINY, copy_workflow, snakemake
+from ..bad_inputs import BAD_CONFIGS
+from .conftest import SNAKEMAKE, TINY, copy_workflow, planned_rules, snakemake
 
 pytestmark = pytest.mark.workflow
 
-BAD_CONFIGS = [  # (yaml overlay, key path named in the message)
-    ("area_map:\n  tau_b: {start: -0.1, stop: 0.2, num: 3}\n", "area_map.tau_b.start"),
-    ("area_map:\n  tau_e: [0.05, 0.0]\n", "area_map.tau_e[1]"),
-    ("area_map:\n  tau_e: {start: 0.1, stop: 0.05, num: 3}\n", "area_map.tau_e.stop"),
-    ("area_map:\n  tau_b: {start: 0.1, stop: 0.2, num: 0}\n", "area_map.tau_b.num"),
-    ("area_map:\n  tau_b: {start: 0.1, stop: 0.2, num: 20000}\n", "area_map.tau_b.num"),
-    ("area_map:\n  tau_e: []\n", "area_map.tau_e"),
-    ("area_map:\n  tau_e: [0.05, abc]\n", "area_map.tau_e[1]"),
-    ("area_map:\n  tau_e: [0.05, .nan]\n", "area_map.tau_e[1]"),
-    ("area_map:\n  tau_b: [0.1, .inf]\n", "area_map.tau_b[1]"),
-    ("reflex_gains:\n  P1: [1.8]\n", "reflex_gains.P1"),
-    ("reflex_gains:\n  P1: [1.8, .nan]\n", "reflex_gains.P1[1]"),
-    ("area_map:\n  gains: [P0, P9]\n", "area_map.gains[1]"),
-    ("galerkin:\n  modes: 1\n", "galerkin.modes"),
-    ("galerkin:\n  modes: 14.5\n", "galerkin.modes"),
-    ("area_map:\n  tau_x: [0.1]\n", "area_map.tau_x"),
-    ("galerkn:\n  modes: 14\n", "galerkn"),
-    ("area_map:\n  gains: []\n", "area_map.gains"),
-    ("constants:\n  inertia: 0\n", "constants.inertia"),
-    ("tau_e_max:\n  scan_points: 3\n", "tau_e_max.scan_points"),
-    ("area_map:\n  window: quadrant\n", "area_map.window"),
-]
 
-
-@pytest.mark.parametrize(("overlay", "key"), BAD_CONFIGS)
-def test_bad_config_fails_before_any_job_naming_the_key(tmp_path, overlay, key):
+@pytest.mark.parametrize(
+    ("what", "overlay", "key"), BAD_CONFIGS, ids=[b[0] for b in BAD_CONFIGS]
+)
+def test_bad_config_fails_before_any_job_naming_the_key(tmp_path, what, overlay, key):
     wd = copy_workflow(tmp_path / "repo")
     bad = tmp_path / "bad.yaml"
     bad.write_text(overlay)
@@ -192,3 +172,68 @@ def test_health_tolerances_are_enforced_with_a_warning(tiny_run, tmp_path):
     assert len(rows) == 1 + int(nonempty.sum())
     # only the aggregate reran: the chunk files are untouched
     assert "area_map_chunk" not in text
+
+
+@pytest.fixture
+def tiny_copy(tiny_run, tmp_path) -> Path:
+    import shutil
+
+    wd = tmp_path / "repo"
+    shutil.copytree(tiny_run, wd, symlinks=True)
+    return wd
+
+
+def test_outputs_are_readable_by_the_group_and_others(tiny_run):
+    """With umask 022 every output used to be -rw------- (the temporary's mode)."""
+    import stat
+
+    files = [p for p in (tiny_run / "results").rglob("*") if p.is_file()]
+    assert len(files) > 30
+    for path in files:
+        mode = stat.S_IMODE(path.stat().st_mode)
+        assert mode == 0o666 & ~0o022, (path, oct(mode))
+
+
+def test_a_deleted_chunk_is_rebuilt_and_the_aggregate_remade(tiny_copy):
+    chunk = tiny_copy / "results" / "area_map" / "P2" / "chunk_0001.h5"
+    before = _maps(tiny_copy)
+    chunk.unlink()
+    out = snakemake(tiny_copy, "-n", "--configfile", str(TINY))
+    planned = planned_rules(out.stdout)
+    assert planned["area_map_chunk"] == 1 and planned["aggregate_areas"] == 1
+    assert "figure_7" in planned
+    snakemake(tiny_copy, "-j2", "--configfile", str(TINY))
+    _assert_identical(_maps(tiny_copy), before)
+
+
+@pytest.mark.parametrize("damage", ["truncate", "garbage"])
+def test_a_damaged_chunk_is_set_aside_and_rebuilt(tiny_copy, damage):
+    chunk = tiny_copy / "results" / "area_map" / "P0" / "chunk_0000.h5"
+    before = _maps(tiny_copy)
+    data = chunk.read_bytes()
+    chunk.write_bytes(data[: len(data) // 3] if damage == "truncate" else b"x" * 999)
+    out = snakemake(tiny_copy, "-j2", "--configfile", str(TINY))
+    text = out.stdout + out.stderr
+    assert "chunk_0000.h5 is damaged" in text and "it will be rebuilt" in text
+    assert (chunk.parent / "chunk_0000.h5.damaged").exists()
+    _assert_identical(_maps(tiny_copy), before)
+
+
+def test_a_truncated_areas_file_is_rebuilt_not_used(tiny_copy):
+    areas = tiny_copy / "results" / "areas.nc"
+    before = _maps(tiny_copy)
+    data = areas.read_bytes()
+    areas.write_bytes(data[: len(data) // 2])
+    out = snakemake(tiny_copy, "-n", "--configfile", str(TINY))
+    planned = planned_rules(out.stdout)
+    assert planned.get("aggregate_areas") == 1 and "area_map_chunk" not in planned
+    snakemake(tiny_copy, "-j2", "--configfile", str(TINY))
+    _assert_identical(_maps(tiny_copy), before)
+
+
+def test_yaml_exponent_numbers_are_numbers(tmp_path):
+    wd = copy_workflow(tmp_path / "repo")
+    edit = tmp_path / "edit.yaml"
+    edit.write_text("health:\n  max_residual: 1e-8\n")
+    out = snakemake(wd, "-n", "--configfile", str(TINY), str(edit))
+    assert out.returncode == 0

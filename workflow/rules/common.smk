@@ -1,10 +1,19 @@
 # Helpers of the rules: the plan of the run (every job's spec and files, from the
 # validated config), the wildcard constraints, and the input and params functions.
 # No rule is defined here.
+from delaystab.store.integrity import quarantine
 from delaystab.workflow.plan import Plan
 from delaystab.workflow.specs import to_params
 
 PLAN = Plan(config)
+
+# A damaged result file (truncated, garbage, unfinished) is set aside as *.damaged:
+# every result is a target of `rule all`, so this run rebuilds it and what uses it.
+for _path, _why in quarantine(PLAN.data_files()):
+    print(
+        f"WARNING: {_path.with_suffix('')} is damaged ({_why}); moved to {_path}, "
+        "it will be rebuilt"
+    )
 
 
 wildcard_constraints:

@@ -13,6 +13,13 @@ $defs:
   posnum:
     type: number
     exclusiveMinimum: 0
+  delay:
+    description: >
+      A delay in s, from 1 ms to 2 s (0.2 s is 200 ms; reflex and exoskeleton
+      delays of human balance lie well inside this range).
+    type: number
+    minimum: 0.001
+    maximum: 2
   axis:
     description: >
       Values of an axis: {start, stop, num} (inclusive linspace) or a list of
@@ -22,18 +29,26 @@ $defs:
         additionalProperties: false
         required: [start, stop, num]
         properties:
-          start: {$ref: "#/$defs/posnum", description: first value}
-          stop: {$ref: "#/$defs/posnum", description: last value (>= start)}
+          start: {$ref: "#/$defs/delay", description: first value}
+          stop: {$ref: "#/$defs/delay", description: last value (>= start)}
           num: {type: integer, minimum: 1, maximum: 10000, description: number of values}
       - type: array
         minItems: 1
         maxItems: 10000
-        items: {$ref: "#/$defs/posnum"}
+        items: {$ref: "#/$defs/delay"}
   pair:
     type: array
     minItems: 2
     maxItems: 2
-    items: {type: number}
+    items: {type: number, minimum: -1000000, maximum: 1000000}
+  gains:
+    description: >
+      [Kpb_bar in 1/rad, Kdb_bar in s/rad], each in [-100, 100] (the paper's are
+      below 4; larger ones make the closed-form boundary unboundedly costly).
+    type: array
+    minItems: 2
+    maxItems: 2
+    items: {type: number, minimum: -100, maximum: 100}
   name:
     description: >
       A gain-set name: an ASCII letter, then ASCII letters, digits or
@@ -51,8 +66,8 @@ $defs:
     required: [gains, tau_b, tau_e]
     properties:
       gains: {$ref: "#/$defs/name", description: name of a gain set in reflex_gains}
-      tau_b: {$ref: "#/$defs/posnum", description: reflex delay (s)}
-      tau_e: {$ref: "#/$defs/posnum", description: exoskeleton delay (s)}
+      tau_b: {$ref: "#/$defs/delay", description: reflex delay (s)}
+      tau_e: {$ref: "#/$defs/delay", description: exoskeleton delay (s)}
   panels:
     type: array
     minItems: 1
@@ -78,22 +93,27 @@ properties:
     additionalProperties: false
     default: {}
     properties:
-      mass: {$ref: "#/$defs/posnum", description: "m, kg", default: 60}
-      length: {$ref: "#/$defs/posnum", description: "l, ankle to centre of mass, m", default: 1.0}
-      inertia: {$ref: "#/$defs/posnum", description: "J, kg m2", default: 60}
-      gravity: {$ref: "#/$defs/posnum", description: "g, m/s2", default: 9.81}
+      mass: {$ref: "#/$defs/posnum", maximum: 10000, description: "m, kg (up to 10^4)", default: 60}
+      length:
+        $ref: "#/$defs/posnum"
+        maximum: 100
+        description: "l, ankle to centre of mass, m (up to 100)"
+        default: 1.0
+      inertia: {$ref: "#/$defs/posnum", maximum: 100000, description: "J, kg m2 (up to 10^5)", default: 60}
+      gravity: {$ref: "#/$defs/posnum", maximum: 100, description: "g, m/s2 (up to 100)", default: 9.81}
       torque_scale:
         $ref: "#/$defs/posnum"
-        description: T_theta^P(0) - T_theta^D(0), N m per unit activation (eqs. 20, 22).
+        maximum: 1000000
+        description: >
+          T_theta^P(0) - T_theta^D(0), N m per unit activation (eqs. 20, 22; up to
+          10^6).
         default: 313.60
   reflex_gains:
     description: "Gain sets name: [Kpb_bar, Kdb_bar], activation gains of eq. 18."
     type: object
     minProperties: 1
     propertyNames: {$ref: "#/$defs/name"}
-    additionalProperties:
-      $ref: "#/$defs/pair"
-      description: "[Kpb_bar in 1/rad, Kdb_bar in s/rad]"
+    additionalProperties: {$ref: "#/$defs/gains"}
   area_map:
     description: The Fig. 7 study, the stable area in the (Kpe, Kde) plane.
     type: object
@@ -185,18 +205,24 @@ properties:
         default: {}
         properties:
           Kab: {type: number, description: "K_ab, N m s2/rad", default: 54}
-          tau: {$ref: "#/$defs/posnum", description: feedback delay (s), default: 0.2}
-          Kpb: {$ref: "#/$defs/pair", description: "[min, max] of K_pb, N m/rad", default: [0, 3600]}
-          Kdb: {$ref: "#/$defs/pair", description: "[min, max] of K_db, N m s/rad", default: [0, 700]}
+          tau: {$ref: "#/$defs/delay", description: feedback delay (s), default: 0.2}
+          Kpb:
+            $ref: "#/$defs/pair"
+            description: "[min, max] of K_pb, N m/rad (within +-10^6)"
+            default: [0, 3600]
+          Kdb:
+            $ref: "#/$defs/pair"
+            description: "[min, max] of K_db, N m s/rad (within +-10^6)"
+            default: [0, 700]
       fig3b:
         description: Unassisted biomechanical model (eq. 23).
         type: object
         additionalProperties: false
         default: {}
         properties:
-          tau_b: {$ref: "#/$defs/posnum", description: reflex delay (s), default: 0.2}
-          Kpb: {$ref: "#/$defs/pair", description: "[min, max] of Kpb_bar, 1/rad", default: [0, 4]}
-          Kdb: {$ref: "#/$defs/pair", description: "[min, max] of Kdb_bar, s/rad", default: [0, 2]}
+          tau_b: {$ref: "#/$defs/delay", description: reflex delay (s), default: 0.2}
+          Kpb: {$ref: "#/$defs/gains", description: "[min, max] of Kpb_bar, 1/rad", default: [0, 4]}
+          Kdb: {$ref: "#/$defs/gains", description: "[min, max] of Kdb_bar, s/rad", default: [0, 2]}
           points:
             description: Gain sets marked on the chart (names from reflex_gains).
             type: array
@@ -238,7 +264,7 @@ properties:
           can be missed.
         type: integer
         minimum: 10
-        maximum: 100000
+        maximum: 2000
         default: 100
   figures:
     description: Figure files.
@@ -259,3 +285,35 @@ properties:
         minimum: 50
         maximum: 1200
         default: 150
+  limits:
+    description: >
+      Work the run may ask for, estimated before any job starts; a config beyond a
+      limit is refused with a message naming the keys that drive it. Raise a limit
+      deliberately for a large study on a cluster.
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      max_combinations:
+        description: Largest number of (gain set, tau_b, tau_e) combinations of the area map.
+        type: integer
+        minimum: 1
+        maximum: 100000000
+        default: 100000
+      max_cpu_hours:
+        description: Largest estimated CPU time of the whole run (hours).
+        type: number
+        exclusiveMinimum: 0
+        default: 100
+      max_job_memory_mb:
+        description: Largest estimated memory of one job (MB).
+        type: number
+        exclusiveMinimum: 0
+        default: 4000
+      max_delay_ratio:
+        description: >
+          Largest ratio of the longer to the shorter delay of one model (the
+          closed-form boundary and the Galerkin basis must resolve both delays).
+        type: number
+        minimum: 1
+        default: 1000

@@ -11,6 +11,7 @@ import sys
 from collections.abc import Callable, Sequence
 
 from .._version import __version__
+from ..store.atomic import exit_on_sigterm
 from . import benchmarks, regions, roots
 from .args import Parser, UsageError
 
@@ -36,8 +37,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parser.parse_args(argv)
     func: Callable[[argparse.Namespace], int] = args.func
     try:
-        return func(args)
-    except (UsageError, ValueError, TypeError) as exc:
+        with exit_on_sigterm():
+            return func(args)
+    except (UsageError, ValueError, TypeError, OSError) as exc:
         print(f"delaystab {args.command}: error: {exc}", file=sys.stderr)
         return 2
 

@@ -10,6 +10,8 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import tempfile
+from pathlib import Path
 
 import numpy as np
 
@@ -26,16 +28,25 @@ __all__ = [
     "add_modes",
     "add_reflex",
     "add_window",
+    "bounded",
+    "check_delay_ratio",
+    "delay",
+    "delay_or_zero",
     "emit",
     "finite",
     "integer",
     "linspace",
-    "nonnegative",
+    "output_file",
     "positive",
+    "within",
 ]
 
 #: Largest Galerkin order accepted (the config's ``galerkin.modes`` maximum).
 MAX_MODES = 64
+
+#: Largest number of points on one gain axis of a chart (the config's
+#: ``charts.resolution`` maximum).
+MAX_AXIS = 2001
 
 
 class Parser(argparse.ArgumentParser):
@@ -68,20 +79,69 @@ def positive(text: str) -> float:
     return value
 
 
-def nonnegative(text: str) -> float:
-    """A finite number >= 0 (delays in s)."""
+#: Delays accepted, in s (the config schema's range).
+DELAYS = (1e-3, 2.0)
+#: Largest |activation gain| K̄ (1/rad, s/rad) and |exoskeleton gain| K (N m/rad,
+#: N m s/rad) accepted.
+MAX_REFLEX_GAIN, MAX_EXO_GAIN = 100.0, 1e9
+
+
+def delay(text: str) -> float:
+    """A delay in s within :data:`DELAYS`."""
     value = finite(text)
-    if value < 0:
-        raise argparse.ArgumentTypeError(f"must be >= 0 s, got {text!r}")
+    lo, hi = DELAYS
+    if not lo <= value <= hi:
+        raise argparse.ArgumentTypeError(
+            f"must be in [{lo:g}, {hi:g}] s, got {text!r} (delays are in seconds: "
+            "200 ms is 0.2)"
+        )
     return value
 
 
-def fraction(text: str) -> float:
-    """A number in (0, 1)."""
-    value = finite(text)
-    if not 0 < value < 1:
-        raise argparse.ArgumentTypeError(f"must be in (0, 1), got {text!r}")
-    return value
+def delay_or_zero(text: str) -> float:
+    """0 (no delay) or a delay within :data:`DELAYS`."""
+    return 0.0 if finite(text) == 0 else delay(text)
+
+
+def bounded(limit: float):
+    """An argument type: a finite number of magnitude at most ``limit``."""
+
+    def parse(text: str) -> float:
+        value = finite(text)
+        if abs(value) > limit:
+            raise argparse.ArgumentTypeError(
+                f"must be within +-{limit:g}, got {text!r}"
+            )
+        return value
+
+    parse.__name__ = f"bounded_{limit:g}"
+    return parse
+
+
+def check_delay_ratio(*delays: float) -> None:
+    """Refuse delays whose ratio the boundary computations cannot resolve."""
+    limit = default("limits.max_delay_ratio")
+    nonzero = [d for d in delays if d > 0]
+    if nonzero and max(nonzero) / min(nonzero) > limit:
+        raise UsageError(
+            f"delays {', '.join(f'{d:g}' for d in nonzero)} s: the longer is "
+            f"{max(nonzero) / min(nonzero):.3g} times the shorter; at most {limit:g}"
+        )
+
+
+def within(lo: float, hi: float):
+    """An argument type: a finite number in [lo, hi]."""
+
+    def parse(text: str) -> float:
+        value = finite(text)
+        if not lo <= value <= hi:
+            raise argparse.ArgumentTypeError(
+                f"must be in [{lo:g}, {hi:g}], got {text!r}"
+            )
+        return value
+
+    parse.__name__ = f"within_{lo:g}_{hi:g}"
+    return parse
 
 
 def integer(lo: int, hi: int | None = None):
@@ -128,11 +188,37 @@ def linspace(text: str) -> np.ndarray:
         raise argparse.ArgumentTypeError(
             f"NUM must be an integer, got {parts[2]!r}"
         ) from None
-    if not 1 <= num <= 10_000:
-        raise argparse.ArgumentTypeError(f"NUM must be in 1..10000, got {num}")
+    if not 1 <= num <= MAX_AXIS:
+        raise argparse.ArgumentTypeError(f"NUM must be in 1..{MAX_AXIS}, got {num}")
     if stop < start:
         raise argparse.ArgumentTypeError(f"STOP must be >= START, got {text!r}")
+    if num == 1 and stop != start:
+        raise argparse.ArgumentTypeError(
+            f"NUM must be >= 2 when STOP differs from START, got {text!r}"
+        )
     return np.linspace(start, stop, num)
+
+
+def output_file(text: str) -> Path:
+    """A file that can be written: a name, not a folder, in a writable place."""
+    if not text.strip():
+        raise argparse.ArgumentTypeError(f"expected a file name, got {text!r}")
+    path = Path(text)
+    if path.is_dir():
+        raise argparse.ArgumentTypeError(f"{text!r} is a directory, not a file name")
+    where = path.absolute().parent
+    while not where.exists():
+        where = where.parent
+    if not where.is_dir():
+        raise argparse.ArgumentTypeError(f"cannot create {text!r}: {where} is a file")
+    try:
+        with tempfile.TemporaryFile(dir=where):
+            pass
+    except OSError as err:
+        raise argparse.ArgumentTypeError(
+            f"cannot write {text!r}: {err.strerror} ({where})"
+        ) from None
+    return path
 
 
 def emit(args: argparse.Namespace, payload: object, text: str) -> None:
@@ -181,37 +267,39 @@ def add_reflex(p: argparse.ArgumentParser, *, defaults=None) -> None:
     """``--tau-b``, ``--kpb``, ``--kdb``; required unless ``defaults`` are given."""
     required = defaults is None
     tb, kp, kd = defaults or (None, None, None)
+    lo, hi = DELAYS
     p.add_argument(
         "--tau-b",
-        type=positive,
+        type=delay,
         required=required,
         metavar="S",
         default=tb,
-        help="reflex delay tau_b in s (> 0)",
+        help=f"reflex delay tau_b in s ({lo:g} to {hi:g})",
     )
     p.add_argument(
         "--kpb",
-        type=finite,
+        type=bounded(MAX_REFLEX_GAIN),
         required=required,
         metavar="X",
         default=kp,
-        help="reflex activation gain K̄_pb in 1/rad",
+        help=f"reflex activation gain K̄_pb in 1/rad (within +-{MAX_REFLEX_GAIN:g})",
     )
     p.add_argument(
         "--kdb",
-        type=finite,
+        type=bounded(MAX_REFLEX_GAIN),
         required=required,
         metavar="Y",
         default=kd,
-        help="reflex activation gain K̄_db in s/rad",
+        help=f"reflex activation gain K̄_db in s/rad (within +-{MAX_REFLEX_GAIN:g})",
     )
 
 
 def add_exo_delay(p: argparse.ArgumentParser) -> None:
+    lo, hi = DELAYS
     p.add_argument(
         "--tau-e",
-        type=positive,
+        type=delay,
         required=True,
         metavar="S",
-        help="exoskeleton delay tau_e in s (> 0)",
+        help=f"exoskeleton delay tau_e in s ({lo:g} to {hi:g})",
     )

@@ -16,16 +16,22 @@ from .args import (
     add_json,
     add_reflex,
     add_window,
+    check_delay_ratio,
+    delay,
     emit,
-    fraction,
     integer,
-    positive,
+    output_file,
+    within,
 )
+
+rtol = within(1e-9, 0.1)
+tolerance = within(1e-9, 0.01)
 
 __all__ = ["register"]
 
 
 def _area(args: argparse.Namespace) -> int:
+    check_delay_ratio(args.tau_b, args.tau_e)
     r = exoskeleton_region(
         args.kpb, args.kdb, args.tau_b, args.tau_e, window=args.window, rtol=args.rtol
     )
@@ -56,6 +62,7 @@ def _tau_e_max(args: argparse.Namespace) -> int:
             f"--tau-min ({args.tau_min:g}) must be smaller than --tau-max "
             f"({args.tau_max:g})"
         )
+    check_delay_ratio(args.tau_b, args.tau_min, args.tau_max)
     r = tau_e_max(
         args.kpb,
         args.kdb,
@@ -80,6 +87,7 @@ def _tau_e_max(args: argparse.Namespace) -> int:
 
 
 def _boundary(args: argparse.Namespace) -> int:
+    check_delay_ratio(args.tau_b, args.tau_e)
     r = exoskeleton_region(
         args.kpb, args.kdb, args.tau_b, args.tau_e, window=args.window
     )
@@ -122,10 +130,10 @@ def register(sub) -> None:
     add_window(p)
     p.add_argument(
         "--rtol",
-        type=fraction,
+        type=rtol,
         default=1e-6,
         metavar="R",
-        help="target relative error of the area (default 1e-6)",
+        help="target relative error of the area, 1e-9 to 0.1 (default 1e-6)",
     )
     add_json(p)
     p.set_defaults(func=_area)
@@ -141,24 +149,24 @@ def register(sub) -> None:
     add_reflex(p)
     p.add_argument(
         "--tau-min",
-        type=positive,
+        type=delay,
         default=TAU_SCAN_MIN,
         metavar="S",
         help=f"start of the tau_e scan in s (default {TAU_SCAN_MIN:g})",
     )
     p.add_argument(
         "--tau-max",
-        type=positive,
+        type=delay,
         default=1.0,
         metavar="S",
         help="end of the tau_e scan in s (default 1)",
     )
     p.add_argument(
         "--tol",
-        type=positive,
+        type=tolerance,
         default=1e-5,
         metavar="S",
-        help="bisection tolerance in s (default 1e-5)",
+        help="bisection tolerance in s, 1e-9 to 0.01 (default 1e-5)",
     )
     p.add_argument(
         "--scan-points",
@@ -179,6 +187,8 @@ def register(sub) -> None:
     add_reflex(p)
     add_exo_delay(p)
     add_window(p)
-    p.add_argument("--out", required=True, metavar="FILE.nc", help="output file")
+    p.add_argument(
+        "--out", type=output_file, required=True, metavar="FILE.nc", help="output file"
+    )
     add_json(p)
     p.set_defaults(func=_boundary)

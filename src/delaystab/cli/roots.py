@@ -9,22 +9,24 @@ import numpy as np
 
 from ..model.models import assisted_model, reflex_model
 from ..model.paper import REFLEX_POINTS
-from ..spectrum.rightmost import rightmost
+from ..spectrum.rightmost import rightmost, verify
 from ..store.atomic import write_netcdf
 from ..study.charts import exoskeleton_chart
 from ..study.tables import convergence_rows, table1
 from .args import (
+    MAX_EXO_GAIN,
     UsageError,
     add_exo_delay,
     add_json,
     add_method,
     add_modes,
     add_reflex,
+    bounded,
+    delay_or_zero,
     emit,
-    finite,
     integer,
     linspace,
-    nonnegative,
+    output_file,
 )
 
 __all__ = ["register"]
@@ -38,7 +40,10 @@ def _rightmost(args: argparse.Namespace) -> int:
         args.kpb, args.kdb, args.tau_b, args.kpe, args.kde, args.tau_e if exo else None
     )
     r = rightmost(dde, args.modes, method=args.method)
+    check = verify(dde, r)
     lam = complex(r.root)
+    verified = bool(check.verified)
+    verdict = ("stable" if r.stable else "unstable") if verified else "unverified"
     payload = {
         "real": float(r.spectral_abscissa),
         "imag": lam.imag,
@@ -46,16 +51,49 @@ def _rightmost(args: argparse.Namespace) -> int:
         "modes": args.modes,
         "stable": bool(r.stable),
         "flagged": bool(r.flagged),
+        "verified": verified,
+        "verdict": verdict,
+        "unstable_roots": int(check.unstable_roots),
     }
+    emit(args, payload, _rightmost_text(r, check, lam, args.modes, verdict))
+    return 0
+
+
+def _rightmost_text(r, check, lam: complex, modes: int, verdict: str) -> str:
     text = (
         f"rightmost root {lam.real:.10g} {lam.imag:+.10g}j  "
-        f"(|D| = {float(r.residual):.2e}, N = {args.modes}): "
-        f"{'stable' if r.stable else 'unstable'}"
+        f"(|D| = {float(r.residual):.2e}, N = {modes}): {verdict}"
     )
+    n = int(check.unstable_roots)
+    if verdict != "unverified":
+        text += (
+            f" (argument principle: {n} root(s) with Re > 0, none right of the "
+            "reported one)"
+        )
+    else:
+        why = []
+        if int(check.missed) != 0:
+            why.append(
+                "roots lie right of the reported one"
+                if int(check.missed) > 0
+                else "the count right of it is undetermined"
+            )
+        if n < 0:
+            why.append("a root lies within rounding of the imaginary axis")
+        if not np.isfinite(r.residual) or float(r.residual) >= 1e-6:
+            why.append("Newton did not converge on the exact characteristic function")
+        text += " -- NOT VERIFIED: " + ("; ".join(why) or "the checks disagree")
+        text += (
+            f"; the engine's verdict would be {'stable' if r.stable else 'unstable'}"
+        )
+    if bool(r.flagged):
+        text += (
+            "; flagged: the rightmost Galerkin eigenvalue was spurious, the root is "
+            "the best surviving candidate"
+        )
     if np.isfinite(r.essential) and r.essential >= lam.real:
         text += f"; essential spectrum reaches Re = {float(r.essential):.4g}"
-    emit(args, payload, text)
-    return 0
+    return text
 
 
 def _table1(args: argparse.Namespace) -> int:
@@ -76,6 +114,9 @@ def _table1(args: argparse.Namespace) -> int:
 
 
 def _chart(args: argparse.Namespace) -> int:
+    for name, axis in (("--kpe", args.kpe), ("--kde", args.kde)):
+        if np.max(np.abs(axis)) > MAX_EXO_GAIN:
+            raise UsageError(f"{name}: gains must be within +-{MAX_EXO_GAIN:g}")
     ds = exoskeleton_chart(
         args.kpb,
         args.kdb,
@@ -121,24 +162,18 @@ def register(sub) -> None:
     add_reflex(p)
     p.add_argument(
         "--tau-e",
-        type=nonnegative,
+        type=delay_or_zero,
         metavar="S",
-        help="exoskeleton delay tau_e in s (>= 0; 0: no delay)",
+        help="exoskeleton delay tau_e in s (0: no delay, else 0.001 to 2)",
     )
-    p.add_argument(
-        "--kpe",
-        type=finite,
-        default=0.0,
-        metavar="X",
-        help="exoskeleton gain K_pe in N m/rad",
-    )
-    p.add_argument(
-        "--kde",
-        type=finite,
-        default=0.0,
-        metavar="Y",
-        help="exoskeleton gain K_de in N m s/rad",
-    )
+    for name, unit in (("--kpe", "K_pe in N m/rad"), ("--kde", "K_de in N m s/rad")):
+        p.add_argument(
+            name,
+            type=bounded(MAX_EXO_GAIN),
+            default=0.0,
+            metavar="K",
+            help=f"exoskeleton gain {unit} (within +-{MAX_EXO_GAIN:g})",
+        )
     add_method(p)
     add_modes(p)
     add_json(p)
@@ -168,7 +203,9 @@ def register(sub) -> None:
         p.add_argument(
             name, type=linspace, required=True, metavar="START:STOP:NUM", help=help_
         )
-    p.add_argument("--out", required=True, metavar="FILE.nc", help="output file")
+    p.add_argument(
+        "--out", type=output_file, required=True, metavar="FILE.nc", help="output file"
+    )
     add_method(p)
     add_modes(p)
     add_json(p)

@@ -20,7 +20,7 @@ from shapely.ops import polylabel
 
 from ..model.dde import LinearDDE
 from ..spectrum.rightmost import rightmost
-from ..spectrum.rootcount import count_roots_right_of
+from ..spectrum.rootcount import MAX_COUNT_SAMPLES, count_roots_right_of
 from .axes import GainAxes
 from .dsubdivision import BoundaryCurves, dsubdivision
 
@@ -30,10 +30,15 @@ __all__ = ["Normalizer", "Pass", "count_unstable", "run_pass"]
 def count_unstable(dde: LinearDDE, term: int, axes: GainAxes, u, v) -> np.ndarray:
     """Right-half-plane root counts at user gains ``(u, v)`` (argument principle).
 
-    Returns -1 where the count cannot be determined (a root on the axis).
+    Returns -1 where the count cannot be determined (a root on the axis). A
+    classification that would need more than
+    :data:`~delaystab.spectrum.rootcount.MAX_COUNT_SAMPLES` samples of Δ is refused
+    with :class:`~delaystab.spectrum.rootcount.WorkLimitError`.
     """
     x, y = axes.to_model(u, v)
-    return count_roots_right_of(dde.with_term(term, x, y), 0.0)
+    return count_roots_right_of(
+        dde.with_term(term, x, y), 0.0, max_samples=MAX_COUNT_SAMPLES
+    )
 
 
 class Normalizer:

@@ -24,6 +24,8 @@ unstable whatever the truncated matrix says.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from ..model.dde import LinearDDE
@@ -36,10 +38,12 @@ from .roots import RightmostResult, choose_rightmost, upper_half
 __all__ = [
     "METHODS",
     "RightmostResult",
+    "Verification",
     "galerkin_eigenvalues",
     "missed_roots",
     "rightmost",
     "rightmost_loop",
+    "verify",
 ]
 
 #: Values of the ``method`` keyword of :func:`rightmost`.
@@ -157,3 +161,47 @@ def missed_roots(
         a = alpha[check]
         out[check] = count_roots_right_of(sub.shifted(a + margin * (1 + np.abs(a))))
     return out
+
+
+@dataclass(frozen=True, eq=False)
+class Verification:
+    """What the argument principle confirms about a batch of rightmost roots.
+
+    Attributes
+    ----------
+    unstable_roots : int ndarray
+        Number of roots of :math:`\\Delta` with Re λ > 0 (-1: undetermined, a root
+        within rounding of the imaginary axis, or an essential spectrum reaching it).
+    missed : int ndarray
+        Roots right of the reported spectral abscissa plus a margin
+        (:func:`missed_roots`; -1: undetermined).
+    verified : bool ndarray
+        The reported root is a root (small residual), none lies to its right, and
+        the stability verdict agrees with the count at Re λ = 0. Unstable by the
+        essential spectrum (an :math:`|A| \\ge 1` neutral equation) counts as
+        verified.
+    """
+
+    unstable_roots: np.ndarray
+    missed: np.ndarray
+    verified: np.ndarray
+
+
+def verify(
+    dde: LinearDDE, result: RightmostResult, *, margin: float = 1e-6
+) -> Verification:
+    """Check every reported rightmost root with the argument principle.
+
+    Independent of the Galerkin matrices: the roots of the exact
+    :math:`\\Delta` are counted right of Re λ = 0 (the verdict) and right of the
+    reported spectral abscissa plus ``margin`` (1 + |α|) (nothing missed).
+    """
+    everywhere = np.ones(dde.shape, dtype=bool)
+    missed = missed_roots(dde, result, everywhere, margin=margin)
+    unstable = count_roots_right_of(dde, 0.0)
+    essential = np.asarray(result.essential) >= 0
+    residual_ok = np.isfinite(result.residual) & (result.residual < 1e-6)
+    agrees = (unstable >= 0) & ((unstable == 0) == np.asarray(result.stable))
+    verified = (missed == 0) & residual_ok & agrees
+    verified = verified | (essential & ~np.asarray(result.stable))
+    return Verification(unstable, missed, verified)

@@ -13,7 +13,15 @@ import numpy as np
 from ..model.dde import LinearDDE
 from .characteristic import Coeffs, characteristic, term_scale
 
-__all__ = ["count_roots_right_of"]
+__all__ = ["MAX_COUNT_SAMPLES", "WorkLimitError", "count_roots_right_of"]
+
+#: A work limit for :func:`count_roots_right_of` calls that ask for one
+#: (``max_samples``): 10⁸ samples of Δ take about 30 s on one core.
+MAX_COUNT_SAMPLES = 1e8
+
+
+class WorkLimitError(ValueError):
+    """A computation would take more work than its documented limit."""
 
 
 def _semicircle_radius(dde: LinearDDE, sigma: float) -> np.ndarray:
@@ -40,7 +48,12 @@ def _semicircle_radius(dde: LinearDDE, sigma: float) -> np.ndarray:
 
 
 def count_roots_right_of(
-    dde: LinearDDE, sigma: float = 0.0, *, max_step: float = 0.05, max_refine: int = 40
+    dde: LinearDDE,
+    sigma: float = 0.0,
+    *,
+    max_step: float = 0.05,
+    max_refine: int = 40,
+    max_samples: float | None = None,
 ) -> np.ndarray:
     """Number of roots of :math:`\\Delta` with real part greater than ``sigma``.
 
@@ -70,6 +83,9 @@ def count_roots_right_of(
         terms changes at most by this between samples).
     max_refine : int
         Bisection depth for intervals with a large phase increment.
+    max_samples : float, optional
+        Refuse (:class:`WorkLimitError`) a batch that needs more samples than this
+        on the vertical line; ``None``: no limit.
 
     Returns
     -------
@@ -77,6 +93,12 @@ def count_roots_right_of(
         The count per equation; ``-1`` where it cannot be determined: a root on the
         line, or a neutral equation whose essential spectrum reaches the line
         (:math:`\\sum_k |A_k| e^{-\\sigma\\tau_k} \\ge 1`: infinitely many roots).
+
+    Raises
+    ------
+    WorkLimitError
+        If ``max_samples`` is given and the batch needs more samples of Δ (huge
+        gains together with long delays, where an answer would take hours).
     """
     flat = dde.ravel()
     R, _ = _semicircle_radius(flat, sigma)
@@ -85,7 +107,7 @@ def count_roots_right_of(
     taus = np.asarray(dde.delays)
     if ok.size:
         out[ok] = _count_batch(
-            flat[ok], float(sigma), R[ok], taus, max_step, max_refine
+            flat[ok], float(sigma), R[ok], taus, max_step, max_refine, max_samples
         )
     return out.reshape(dde.shape)
 
@@ -101,6 +123,7 @@ def _count_batch(
     taus: np.ndarray,
     max_step: float,
     max_refine: int,
+    max_samples: float | None = None,
 ) -> np.ndarray:
     """:func:`_count_one` for a flat batch at once (same samples, same rules).
 
@@ -112,6 +135,14 @@ def _count_batch(
     """
     tmax = float(taus.max())
     nsamp = np.ceil(R * tmax / max_step).astype(int) + 64
+    total = float(np.sum(nsamp, dtype=float))
+    if max_samples is not None and total > max_samples:
+        raise WorkLimitError(
+            f"the root count needs {total:.2g} samples of the characteristic function "
+            f"(limit {max_samples:.0g}): the gains (up to |P| = "
+            f"{float(np.abs(flat.P).max()):.3g} 1/s^2) and the longest delay "
+            f"({tmax:g} s) are too large together"
+        )
     out = np.full(flat.size, -1, dtype=int)
     order = np.argsort(nsamp, kind="stable")
     start = 0

@@ -6,14 +6,69 @@ import contextlib
 import csv
 import io
 import os
+import signal
+import socket
 import tempfile
+import threading
+import time
 from collections.abc import Iterator, Sequence
 from pathlib import Path
 from typing import Any
 
 import xarray as xr
 
-__all__ = ["atomic_path", "write_csv", "write_netcdf"]
+__all__ = [
+    "atomic_path",
+    "current_umask",
+    "exit_on_sigterm",
+    "write_csv",
+    "write_netcdf",
+]
+
+
+#: Temporaries of another host are removed once they are this old (s): a writer
+#: there cannot be asked whether it is alive.
+FOREIGN_TMP_AGE = 24 * 3600.0
+
+
+def current_umask() -> int:
+    """The process's file-creation mask, read without changing it when possible."""
+    try:
+        with open("/proc/self/status") as fh:
+            for line in fh:
+                if line.startswith("Umask:"):
+                    return int(line.split()[1], 8)
+    except OSError:  # pragma: no cover - not Linux
+        pass
+    mask = os.umask(0o022)  # pragma: no cover - fallback, not thread-safe
+    os.umask(mask)  # pragma: no cover
+    return mask  # pragma: no cover
+
+
+def _owner_is_gone(tmp: Path) -> bool:
+    """Whether the writer of temporary ``tmp`` is gone (so the file is stale).
+
+    A temporary is named ``.{target}.{host}.{pid}.{random}.tmp``. On this host it
+    is stale when its process no longer exists; a temporary of another host (a
+    shared file system) only when it is older than :data:`FOREIGN_TMP_AGE`.
+    """
+    parts = tmp.name.split(".")
+    host, pid = (parts[-4], parts[-3]) if len(parts) >= 5 else ("", "")
+    if host == _HOST and pid.isdigit():
+        try:
+            os.kill(int(pid), 0)
+        except ProcessLookupError:
+            return True
+        except PermissionError:  # pragma: no cover - alive, another user's
+            return False
+        return False
+    try:
+        return time.time() - tmp.stat().st_mtime > FOREIGN_TMP_AGE
+    except FileNotFoundError:
+        return False
+
+
+_HOST = socket.gethostname().replace(".", "_") or "host"
 
 
 @contextlib.contextmanager
@@ -23,17 +78,26 @@ def atomic_path(path: str | os.PathLike[str]) -> Iterator[Path]:
     The temporary file lives in the target's folder (same file system, so the final
     :func:`os.replace` is atomic). On any exception it is removed and ``path`` is
     left as it was: a reader sees either the complete old file, the complete new
-    one, or none. Temporary files left by a killed earlier writer of the same
-    target are removed first.
+    one, or none. Before the rename the file gets the mode that the user's umask
+    gives a new file (``0666 & ~umask``), not the private mode of a temporary.
+    Temporaries left by a killed earlier writer of the same target are removed
+    first; a live writer's temporary (another process writing the same target) is
+    left alone.
     """
     target = Path(path)
+    if not target.name:
+        raise ValueError(f"cannot write to {str(path)!r}: not a file name")
+    if target.is_dir():
+        raise IsADirectoryError(f"cannot write to {target}: it is a directory")
     target.parent.mkdir(parents=True, exist_ok=True)
-    # Leftovers of a writer that was killed (SIGKILL skips the cleanup below).
     for stale in target.parent.glob(f".{target.name}.*.tmp"):
-        with contextlib.suppress(FileNotFoundError):
-            stale.unlink()
+        if _owner_is_gone(stale):
+            with contextlib.suppress(FileNotFoundError):
+                stale.unlink()
     fd, tmp = tempfile.mkstemp(
-        prefix=f".{target.name}.", suffix=".tmp", dir=target.parent
+        prefix=f".{target.name}.{_HOST}.{os.getpid()}.",
+        suffix=".tmp",
+        dir=target.parent,
     )
     os.close(fd)
     tmp_path = Path(tmp)
@@ -41,11 +105,34 @@ def atomic_path(path: str | os.PathLike[str]) -> Iterator[Path]:
         yield tmp_path
         with open(tmp_path, "rb") as fh:
             os.fsync(fh.fileno())
+        os.chmod(tmp_path, 0o666 & ~current_umask())
         os.replace(tmp_path, target)
     except BaseException:
         with contextlib.suppress(FileNotFoundError):
             tmp_path.unlink()
         raise
+
+
+@contextlib.contextmanager
+def exit_on_sigterm() -> Iterator[None]:
+    """Turn SIGTERM into :class:`SystemExit` for the block (main thread only).
+
+    Python's default SIGTERM handling ends the process without unwinding, so an
+    :func:`atomic_path` block would leave its hidden temporary behind. Snakemake
+    stops jobs with SIGTERM; with this, every ``finally`` and cleanup runs.
+    """
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    def stop(signum, frame):
+        raise SystemExit(128 + signum)
+
+    previous = signal.signal(signal.SIGTERM, stop)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
 
 
 def write_netcdf(ds: xr.Dataset, path) -> None:

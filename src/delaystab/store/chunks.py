@@ -16,11 +16,13 @@ import h5py
 import numpy as np
 
 from .atomic import atomic_path
+from .integrity import COMPLETE, DamagedFileError, problem
 from .registry import VARIABLES
 
 __all__ = ["ARRAYS", "CHUNK_FORMAT", "SCALARS", "read_chunk", "write_chunk"]
 
-#: Format version of the chunk files (2: ``outline`` group added).
+#: Format version of the chunk files (2: ``outline`` group and the completeness
+#: marker added).
 CHUNK_FORMAT = 2
 
 #: Per-combination scalars, in file order.
@@ -82,10 +84,24 @@ def write_chunk(
                 g.create_dataset(f"{i:03d}", data=line, track_times=False)
         for name in (*SCALARS, *ARRAYS):
             f[name].attrs.update(VARIABLES[name].attrs)
+        f.attrs[COMPLETE] = True  # last: a file without it is not finished
 
 
 def read_chunk(path) -> dict[str, Any]:
-    """A chunk file as a dict of arrays, the polyline lists, and ``attrs``."""
+    """A chunk file as a dict of arrays, the polyline lists, and ``attrs``.
+
+    Raises
+    ------
+    DamagedFileError
+        If the file cannot be read or is incomplete; the message names the file and
+        says how to recover (delete it and rerun the workflow).
+    """
+    why = problem(path)
+    if why is not None:
+        raise DamagedFileError(
+            f"{path}: damaged chunk file: {why}; delete it and run snakemake again "
+            "to rebuild it (the workflow also sets damaged files aside by itself)"
+        )
     with h5py.File(path, "r") as f:
         out: dict[str, Any] = {name: f[name][()] for name in (*SCALARS, *ARRAYS)}
         for group in POLYLINES:

@@ -2,17 +2,23 @@
 
 ``results/areas.nc`` opens with :func:`xarray.open_dataset`; the per-combination
 data (margin maps, boundaries, outlines) live in the chunk files, and these
-functions find them by gain-set name and delays.
+functions find them by gain-set name and delays. They only read the chunk files
+that ``areas.nc`` indexes (with their SHA-256), so a reader never returns a
+leftover of an earlier configuration or a file changed after the aggregate; a
+damaged file is named, with how to rebuild it.
 """
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import h5py
 import numpy as np
 import xarray as xr
 
+from .integrity import DamagedFileError, StaleResultError, file_sha256, problem
+from .layout import AREAS
 from .registry import attrs
 
 __all__ = [
@@ -25,24 +31,78 @@ __all__ = [
 ]
 
 
+def _index(results_dir) -> tuple[Path, dict[str, list[list[str]]]]:
+    """The chunk index of ``results/areas.nc``: what the current results hold."""
+    areas = Path(results_dir) / AREAS
+    if not areas.exists():
+        raise FileNotFoundError(
+            f"{areas} not found: the readers return what the aggregate indexed; run "
+            "`snakemake -j2 results/areas.nc` first"
+        )
+    why = problem(areas)
+    if why is not None:
+        raise DamagedFileError(
+            f"{areas}: damaged: {why}; delete it and run snakemake again (it is "
+            "rebuilt from the chunk files)"
+        )
+    with h5py.File(areas, "r") as f:
+        text = f.attrs.get("chunk_index")
+    if text is None:
+        raise StaleResultError(
+            f"{areas} has no chunk index (written by delaystab 0.1): run "
+            "`snakemake -j2 results/areas.nc --forcerun aggregate_areas` to index it"
+        )
+    return areas, json.loads(text)
+
+
 def find_combination(
     results_dir, gains: str, tau_b: float, tau_e: float
 ) -> tuple[Path, int]:
     """The chunk file and index that hold one (gains, τ_b, τ_e) combination.
 
-    Delays are matched to 1e-9 s. Raises :class:`FileNotFoundError` when the gain
-    set has no chunk files and :class:`KeyError` when no file holds the delays.
+    Only the chunk files that ``results/areas.nc`` indexes count, and each must
+    still be the file that was indexed (same SHA-256): leftovers of an earlier
+    configuration are never returned. Delays are matched to 1e-9 s.
+
+    Raises
+    ------
+    FileNotFoundError
+        No ``results/areas.nc`` (the workflow has not been run).
+    StaleResultError
+        The gain set is not in the current results, or its chunk file changed
+        after the aggregate (a :class:`KeyError`).
+    KeyError
+        The delays are not a combination of the current results.
     """
-    folder = Path(results_dir) / "area_map" / gains
-    files = sorted(folder.glob("chunk_*.h5"))
-    if not files:
-        raise FileNotFoundError(f"no chunk files for gain set {gains!r} in {folder}")
-    return locate(files, tau_b, tau_e, where=f"gains={gains!r}", folder=folder)
+    root = Path(results_dir)
+    areas, index = _index(root)
+    if gains not in index:
+        raise StaleResultError(
+            f"gain set {gains!r} is not in the current results ({areas} has "
+            f"{', '.join(index) or 'none'}); files under {root / 'area_map' / gains} "
+            "would be leftovers of another configuration"
+        )
+    sha = {root / rel: digest for rel, digest in index[gains]}
+    path, i = locate(list(sha), tau_b, tau_e, where=f"gains={gains!r}", folder=areas)
+    if file_sha256(path) != sha[path]:
+        raise StaleResultError(
+            f"{path} is not the file {areas} was made from (it changed or is "
+            "missing since): run snakemake again to bring them together"
+        )
+    return path, i
 
 
 def locate(files, tau_b: float, tau_e: float, *, where: str = "", folder=None):
     """The first of ``files`` holding (τ_b, τ_e) (to 1e-9 s) and its index."""
     for path in files:
+        if not Path(path).exists():
+            continue
+        why = problem(path)
+        if why is not None:
+            raise DamagedFileError(
+                f"{path}: damaged chunk file: {why}; delete it and run snakemake "
+                "again to rebuild it"
+            )
         with h5py.File(path, "r") as f:
             tb, te = f["tau_b"][()], f["tau_e"][()]
         hit = np.flatnonzero(

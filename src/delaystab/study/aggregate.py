@@ -7,6 +7,8 @@ dataset over (``gains``, ``tau_b``, ``tau_e``) (``results/areas.nc``);
 
 from __future__ import annotations
 
+import json
+import os
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -15,6 +17,7 @@ import numpy as np
 import xarray as xr
 
 from ..store.chunks import read_chunk
+from ..store.integrity import file_sha256
 from ..store.provenance import provenance_attrs
 from ..store.registry import attrs
 from .health import (
@@ -50,6 +53,7 @@ def aggregate(
     resolution: int,
     config: Mapping[str, Any] | None = None,
     modes: int,
+    results_dir: str | Path | None = None,
 ) -> xr.Dataset:
     """Stack chunk files into the ``areas`` dataset over (gains, tau_b, tau_e).
 
@@ -69,6 +73,10 @@ def aggregate(
         The effective configuration, for the provenance attributes.
     modes : int
         Galerkin order N, for the provenance attributes.
+    results_dir : path, optional
+        The results folder: the dataset's ``chunk_index`` attribute records every
+        chunk file (path relative to it) with its SHA-256, so that the readers
+        (:mod:`delaystab.store.readers`) return only these files' data.
     """
     names = list(gains)
     fields, empty = _collect(chunk_files, names, tau_b, tau_e)
@@ -112,10 +120,25 @@ def aggregate(
             "2023, Fig. 7)",
             "Conventions": "CF-1.10",
             "margin_map_resolution": int(resolution),
+            "chunk_index": json.dumps(chunk_index(chunk_files, names, results_dir)),
             **{f"tolerance_{k}": v for k, v in vars(tolerances).items()},
             **provenance_attrs(modes=modes, config=config, what="aggregate areas"),
         },
     )
+
+
+def chunk_index(chunk_files, names, results_dir) -> dict[str, list[list[str]]]:
+    """Gain set -> [[chunk file relative to ``results_dir``, its SHA-256], ...]."""
+    out = {}
+    for name in names:
+        rows = []
+        for path in chunk_files[name]:
+            rel = Path(path).resolve()
+            if results_dir is not None:
+                rel = Path(os.path.relpath(rel, Path(results_dir).resolve()))
+            rows.append([rel.as_posix(), file_sha256(path)])
+        out[name] = rows
+    return out
 
 
 def _collect(chunk_files, names, tau_b, tau_e):

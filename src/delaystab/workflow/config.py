@@ -11,6 +11,7 @@ allowed, before any job starts.
 from __future__ import annotations
 
 import math
+import re
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -20,6 +21,7 @@ from jsonschema.exceptions import ValidationError, best_match
 from snakemake.exceptions import WorkflowError
 from snakemake.utils import validate
 
+from .budget import check_budget
 from .schema import SCHEMA_PATH
 
 __all__ = [
@@ -27,6 +29,7 @@ __all__ = [
     "axis_values",
     "check_config",
     "chunk_combinations",
+    "coerce_numbers",
     "validate_config",
 ]
 
@@ -39,15 +42,40 @@ def _fail(path: str, value: Any, allowed: str) -> None:
     raise ConfigError(f"config key '{path}': got {value!r}; {allowed}")
 
 
+#: A number as a user writes it. YAML 1.1 (PyYAML) reads ``1e-8`` and ``1E3``
+#: (no dot) as strings; to a user they are numbers.
+_NUMBER = re.compile(r"[-+]?(\d+\.?\d*|\.\d+)[eE][-+]?\d+")
+
+
+def coerce_numbers(value: Any) -> Any:
+    """``value`` with every string in exponent notation turned into a float.
+
+    No string the schema accepts looks like a number (names start with a letter),
+    so nothing else changes. Dicts and lists are updated in place.
+    """
+    if isinstance(value, dict):
+        for key, item in value.items():
+            value[key] = coerce_numbers(item)
+        return value
+    if isinstance(value, list):
+        value[:] = [coerce_numbers(item) for item in value]
+        return value
+    if isinstance(value, str) and _NUMBER.fullmatch(value.strip()):
+        return float(value)
+    return value
+
+
 # ------------------------------------------------------------------ schema
 def validate_config(config: dict[str, Any], schema: str | Path = SCHEMA_PATH) -> None:
     """Apply the schema (types, ranges, defaults) to ``config`` in place, then
     :func:`check_config`; raise :class:`ConfigError` naming the first bad key.
 
-    The schema is applied by :func:`snakemake.utils.validate` with
-    ``set_default=True``, so every key the user leaves out gets its documented
-    default.
+    Numbers in exponent notation that YAML read as strings (``1e-8``) are taken as
+    numbers (:func:`coerce_numbers`). The schema is applied by
+    :func:`snakemake.utils.validate` with ``set_default=True``, so every key the
+    user leaves out gets its documented default.
     """
+    coerce_numbers(config)
     try:
         validate(config, str(Path(schema).resolve()), set_default=True)
     except WorkflowError as err:
@@ -198,8 +226,9 @@ def check_config(config: Mapping[str, Any]) -> None:
     """What the schema cannot check, on a schema-valid config with its defaults.
 
     Non-finite numbers (YAML ``.nan``, ``.inf``), axes with ``stop < start`` or
-    repeated values, chart windows with ``max <= min``, and gain-set names that are
-    not defined in ``reflex_gains``; raises :class:`ConfigError`.
+    repeated values, chart windows with ``max <= min``, gain-set names that are
+    not defined in ``reflex_gains``, and work beyond the ``limits`` section
+    (:mod:`~delaystab.workflow.budget`); raises :class:`ConfigError`.
     """
     gains = config["reflex_gains"]
     for name, pair in gains.items():
@@ -229,6 +258,7 @@ def check_config(config: Mapping[str, Any]) -> None:
             _known_one(f"charts.{fig}[{i}].gains", p["gains"], gains)
             _number(f"charts.{fig}[{i}].tau_b", p["tau_b"])
             _number(f"charts.{fig}[{i}].tau_e", p["tau_e"])
+    check_budget(config, _fail)
 
 
 def chunk_combinations(

@@ -10,6 +10,8 @@ from collections.abc import Iterator
 
 from threadpoolctl import threadpool_limits
 
+from ..store.atomic import exit_on_sigterm
+
 __all__ = ["blas_threads", "log_to"]
 
 logger = logging.getLogger("delaystab")
@@ -20,7 +22,9 @@ def log_to(path: str | None) -> Iterator[logging.Logger]:
     """Send the ``delaystab`` logger and warnings to ``path`` for the block.
 
     An exception inside the block is written to the log with its traceback and
-    re-raised, so Snakemake marks the job failed and the log says why.
+    re-raised, so Snakemake marks the job failed and the log says why. SIGTERM (how
+    Snakemake stops a job) ends the block like an exception, so no temporary file
+    of an interrupted write is left behind.
     """
     handler: logging.Handler = (
         logging.FileHandler(path, mode="w")
@@ -33,7 +37,8 @@ def log_to(path: str | None) -> Iterator[logging.Logger]:
     logging.captureWarnings(True)
     logging.getLogger("py.warnings").addHandler(handler)
     try:
-        yield logger
+        with exit_on_sigterm():
+            yield logger
     except BaseException:
         logger.error("failed:\n%s", traceback.format_exc())
         raise

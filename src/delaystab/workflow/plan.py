@@ -293,13 +293,27 @@ class Plan:
         raise KeyError(name)  # pragma: no cover - FIGURES lists every name
 
     # --------------------------------------------------------------- targets
+    def data_files(self) -> list[str]:
+        """Every HDF5/NetCDF file the run writes (chunks, charts, τ_e*, areas)."""
+        out = [f for g in self.gains for f in self.chunk_files(g)]
+        out += [_results(layout.chart_file(c)) for c in self.charts]
+        out += self.tau_e_max_files()
+        out.append(_results(layout.AREAS))
+        return out
+
     def targets(self) -> list[str]:
-        """Every final output of ``rule all``."""
-        out = [
+        """Every output of the run: ``rule all`` asks for all of them.
+
+        Intermediate files (chunks, chart data, τ_e* files) are targets too, so a
+        deleted one is rebuilt and everything made from it is remade, instead of
+        "Nothing to be done" over results that no longer match their inputs.
+        """
+        out = self.data_files()
+        out += [
             _results(p)
             for p in (
-                layout.AREAS,
                 layout.AREAS_TABLE,
+                layout.HEALTH_TABLE,
                 layout.TABLE1,
                 layout.CONVERGENCE_TABLE,
                 layout.TAU_E_MAX_TABLE,

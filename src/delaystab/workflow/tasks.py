@@ -12,6 +12,7 @@ import dataclasses
 import logging
 import time
 from collections.abc import Mapping, Sequence
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -144,6 +145,7 @@ def run_aggregate(
         resolution=spec.resolution,
         config=_provenance(spec),
         modes=spec.modes,
+        results_dir=Path(out_nc).parent,
     )
     bad = np.argwhere(ds.health.values != 0)
     for g, i, j in bad:

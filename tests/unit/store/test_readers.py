@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import shutil
+
 import h5py
 import numpy as np
 import pytest
@@ -9,6 +11,13 @@ import shapely
 
 from delaystab.geometry.outline import region_outline
 from delaystab.geometry.regions import exoskeleton_region
+from delaystab.store.chunks import read_chunk
+from delaystab.store.integrity import (
+    DamagedFileError,
+    StaleResultError,
+    problem,
+    quarantine,
+)
 from delaystab.store.readers import (
     find_combination,
     locate,
@@ -16,6 +25,8 @@ from delaystab.store.readers import (
     open_margin_map,
     open_outline,
 )
+
+from ..conftest import write_small_chunks
 
 
 def test_find_combination_and_locate(small_results):
@@ -27,7 +38,7 @@ def test_find_combination_and_locate(small_results):
     assert locate(files, 0.2 + 1e-10, 0.1) == (files[1], 0)
     with pytest.raises(KeyError, match=r"tau_b=0\.3"):
         find_combination(small_results, "P0", 0.3, 0.1)
-    with pytest.raises(FileNotFoundError, match="'P7'"):
+    with pytest.raises(KeyError, match="'P7' is not in the current results"):
         find_combination(small_results, "P7", 0.2, 0.1)
 
 
@@ -48,13 +59,78 @@ def test_margin_map_boundary_and_outline_match_the_exact_region(small_results):
     assert curve.shape[1] == 2 and np.isnan(curve).any()
 
 
-def test_a_file_of_the_old_layout_says_how_to_rebuild_it(small_results, tmp_path):
-    import shutil
+@pytest.fixture
+def results_copy(small_results, tmp_path):
+    root = tmp_path / "results"
+    shutil.copytree(small_results, root)
+    return root
 
-    old = tmp_path / "results"
-    shutil.copytree(small_results, old)
-    path = old / "area_map" / "P0" / "chunk_0001.h5"
+
+def test_leftovers_of_an_earlier_configuration_are_never_returned(results_copy):
+    """A gain set the aggregate did not index, or a chunk it did not index, is an
+    error, even though its files are in the folder."""
+    leftover = results_copy / "area_map" / "P9"
+    shutil.copytree(results_copy / "area_map" / "P0", leftover)
+    with pytest.raises(StaleResultError, match="'P9' is not in the current results"):
+        open_margin_map(results_copy, "P9", 0.2, 0.1)
+    # a chunk of P0 left from a larger earlier study (other delays)
+    extra = results_copy / "area_map" / "P0" / "chunk_0007.h5"
+    write_small_chunks(results_copy / "old", "P0", [[(0.25, 0.1)]])
+    shutil.copy(results_copy / "old" / "area_map" / "P0" / "chunk_0000.h5", extra)
+    with pytest.raises(KeyError, match=r"tau_b=0\.25"):
+        open_margin_map(results_copy, "P0", 0.25, 0.1)
+
+
+def test_a_chunk_changed_after_the_aggregate_is_stale(results_copy):
+    """The old map used to be returned after the gains changed under it."""
+    path = results_copy / "area_map" / "P0" / "chunk_0001.h5"
     with h5py.File(path, "a") as f:
-        del f["outline"]
-    with pytest.raises(KeyError, match="delete it and rerun"):
-        open_outline(old, "P0", 0.2, 0.1)
+        f["spectral_abscissa"][0, 0, 0] = 42.0
+    with pytest.raises(StaleResultError, match=r"is not the file .*areas\.nc was made"):
+        open_margin_map(results_copy, "P0", 0.2, 0.1)
+    path.unlink()
+    with pytest.raises(KeyError, match=r"tau_e=0\.1"):
+        open_margin_map(results_copy, "P0", 0.2, 0.1)
+
+
+def test_without_areas_nc_the_reader_says_what_to_run(results_copy):
+    (results_copy / "areas.nc").unlink()
+    with pytest.raises(FileNotFoundError, match=r"snakemake -j2 results/areas\.nc"):
+        open_margin_map(results_copy, "P0", 0.2, 0.1)
+
+
+@pytest.mark.parametrize("damage", ["truncate", "garbage", "unfinished"])
+def test_a_damaged_file_is_named_with_how_to_rebuild_it(results_copy, damage):
+    path = results_copy / "area_map" / "P0" / "chunk_0001.h5"
+    _damage(path, damage)
+    with pytest.raises(DamagedFileError) as err:
+        read_chunk(path)
+    assert (
+        str(path) in str(err.value) and "rerun" in str(err.value)
+    ) or "again" in str(err.value)
+    areas = results_copy / "areas.nc"
+    _damage(areas, damage if damage != "unfinished" else "truncate")
+    with pytest.raises(DamagedFileError, match=r"areas\.nc: damaged"):
+        open_margin_map(results_copy, "P0", 0.2, 0.1)
+
+
+def _damage(path, how: str) -> None:
+    data = path.read_bytes()
+    if how == "truncate":
+        path.write_bytes(data[: len(data) // 2])
+    elif how == "garbage":
+        path.write_bytes(b"not an HDF5 file" * 100)
+    else:
+        with h5py.File(path, "a") as f:
+            del f.attrs["complete"]
+
+
+def test_quarantine_sets_damaged_files_aside(results_copy):
+    good = results_copy / "area_map" / "P2" / "chunk_0000.h5"
+    bad = results_copy / "area_map" / "P2" / "chunk_0001.h5"
+    _damage(bad, "truncate")
+    moved = quarantine([good, bad, results_copy / "missing.h5"])
+    assert [p.name for p, _ in moved] == ["chunk_0001.h5.damaged"]
+    assert "HDF5 cannot read it" in moved[0][1]
+    assert good.exists() and not bad.exists()
+    assert problem(good) is None

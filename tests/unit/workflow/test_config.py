@@ -21,6 +21,7 @@ from delaystab.workflow.config import (
 )
 from delaystab.workflow.schema import SCHEMA_PATH, default, load_schema, schema_defaults
 
+from ...bad_inputs import BAD_CONFIGS, GOOD_CONFIGS
 from ...workflow.conftest import ROOT
 
 BASE = {
@@ -76,48 +77,31 @@ def test_every_schema_key_has_a_description_and_every_leaf_a_default():
     assert default("galerkin.modes") == 14
 
 
-BAD = [
-    ("area_map.tau_b", {"start": -0.1, "stop": 0.2, "num": 3}, "area_map.tau_b.start"),
-    ("area_map.tau_e", [0.05, 0.0], "area_map.tau_e[1]"),
-    ("area_map.tau_e", {"start": 0.1, "stop": 0.05, "num": 3}, "area_map.tau_e.stop"),
-    ("area_map.tau_e", {"start": 0.1, "stop": 0.2, "num": 1}, "area_map.tau_e.num"),
-    ("area_map.tau_e", [0.05, 0.05], "area_map.tau_e"),
-    ("area_map.tau_e", [0.05, float("nan")], "area_map.tau_e[1]"),
-    ("area_map.tau_b", [0.1, float("inf")], "area_map.tau_b[1]"),
-    ("area_map.gains", ["P0", "P9"], "area_map.gains[1]"),
-    ("area_map.gains", ["P0", "P0"], "area_map.gains"),
-    ("area_map.resolution", 3, "area_map.resolution"),
-    ("galerkin.modes", 65, "galerkin.modes"),
-    ("constants.gravity", float("nan"), "constants.gravity"),
-    ("health.max_residual", -1.0, "health.max_residual"),
-    ("charts.fig2.Kpb", [10, 5], "charts.fig2.Kpb"),
-    ("charts.fig3b.points", ["P0", "Q1"], "charts.fig3b.points[1]"),
-    (
-        "charts.fig4",
-        [{"gains": "P9", "tau_b": 0.2, "tau_e": 0.1}],
-        "charts.fig4[0].gains",
-    ),
-    ("charts.fig5", [{"gains": "P1", "tau_b": 0.2}], "charts.fig5[0].tau_e"),
-    ("charts.fig4", [], "charts.fig4"),
-    ("figures.formats", ["png", "png"], "figures.formats"),
-    ("figures.formats", ["jpg"], "figures.formats[0]"),
-    ("figures.dpi", 10, "figures.dpi"),
-    ("tau_e_max.gains", [], "tau_e_max.gains"),
-    ("reflex_gains.Pé", [1.0, 1.0], "reflex_gains.Pé"),
-    ("reflex_gains.P4", [1.0], "reflex_gains.P4"),
-    ("reflex_gains.P4", [1.0, "x"], "reflex_gains.P4[1]"),
-    ("area_map.window", "quadrant", "area_map.window"),
-    ("area_mapp", {}, "area_mapp"),
-]
+def _overlaid(overlay: str) -> dict:
+    """config/config.yaml with a YAML overlay merged key by key, as Snakemake does."""
+    from snakemake.utils import update_config
+
+    config = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
+    update_config(config, yaml.safe_load(overlay))
+    return config
 
 
-@pytest.mark.parametrize(("key", "value", "named"), BAD, ids=[b[2] for b in BAD])
-def test_a_bad_value_is_one_error_naming_its_key(key, value, named):
+@pytest.mark.parametrize(
+    ("what", "overlay", "named"), BAD_CONFIGS, ids=[b[0] for b in BAD_CONFIGS]
+)
+def test_a_bad_value_is_one_error_naming_its_key(what, overlay, named):
     with pytest.raises(ConfigError) as err:
-        validate_config(_with(key, value))
+        validate_config(_overlaid(overlay))
     message = str(err.value)
     assert message.startswith(f"config key '{named}'"), message
     assert "\n" not in message
+
+
+@pytest.mark.parametrize(("what", "overlay"), GOOD_CONFIGS)
+def test_numbers_as_a_user_writes_them_are_accepted(what, overlay):
+    config = _overlaid(overlay)
+    validate_config(config)
+    assert config["health"]["max_residual"] == 1e-8
 
 
 def test_axis_values_and_chunks():

@@ -73,7 +73,10 @@ def test_the_figure_table_and_the_targets():
     assert all(j.outputs == plan.figure_files(j.name) for j in jobs)
     targets = plan.targets()
     assert "results/areas.nc" in targets and "results/figures/fig7.pdf" in targets
-    assert len(targets) == 5 + 2 * len(FIGURES)
+    # every file the run writes: 4 x 3 chunks, 8 charts, 4 tau_e* files, areas.nc,
+    # 5 tables, 2 formats of every figure
+    assert set(plan.data_files()) <= set(targets)
+    assert len(targets) == 12 + 8 + 4 + 1 + 5 + 2 * len(FIGURES) == len(set(targets))
 
 
 def test_fig3_marks_the_configured_points():
