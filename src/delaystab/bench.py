@@ -12,7 +12,8 @@ from .geometry.grid_area import grid_area
 from .geometry.regions import exoskeleton_model, exoskeleton_region, stable_region
 from .model.models import assisted_model
 from .spectrum.galerkin import DEFAULT_MODES, galerkin_eigenvalues
-from .spectrum.rightmost import rightmost, rightmost_loop
+from .spectrum.rightmost import METHODS, rightmost, rightmost_loop
+from .spectrum.track import TrackStats
 
 __all__ = ["benchmark_area", "benchmark_chart"]
 
@@ -24,6 +25,19 @@ def _best_time(func: Callable[[], object], repeat: int) -> tuple[float, object]:
         out = func()
         best = min(best, time.perf_counter() - t0)
     return best, out
+
+
+def _flat(res):
+    """A result with its batch flattened (the engines' grids vs flat references)."""
+    return type(res)(
+        res.galerkin.reshape(-1, res.galerkin.shape[-1]),
+        res.roots.reshape(-1, res.roots.shape[-1]),
+        res.residual.reshape(-1),
+        res.root.reshape(-1),
+        res.flagged.reshape(-1),
+        np.asarray(res.essential).reshape(-1),
+        res.modes,
+    )
 
 
 def benchmark_chart(
@@ -48,12 +62,18 @@ def benchmark_chart(
     * ``reference_eigvals_only``: the stacked :func:`numpy.linalg.eigvals` of the
       full matrices alone (no polish, no selection): a lower bound of any path
       built on them;
-    * ``fast``: ``method="fast"`` (:mod:`delaystab.spectrum.reduced`), polish included;
+    * ``reduced``: ``method="reduced"`` (:mod:`delaystab.spectrum.reduced`: the
+      same eigenvalues from the (N+1)-matrices), polish included;
+    * ``fast``: ``method="fast"``, the default (:mod:`delaystab.spectrum.track`:
+      continuation along the grid's rows with Routh–Hurwitz certificates, the
+      reduced eigensolve where a certificate fails), polish included;
     * ``loop``: the plain per-point loop of
       :func:`~delaystab.spectrum.rightmost_loop` on ``loop_points`` points of the
       grid (0 skips it).
 
-    Errors are of the fast path against the reference: the largest difference of
+    ``certified_fraction`` is the share of points the fast path certified (the
+    rest went through the reduced eigensolve). Errors are of the fast path against
+    the reference: the largest difference of
     the spectral abscissae, the number of points whose root (up to conjugation) or
     ``flagged`` differs, and the largest residual :math:`|\\Delta|` at the fast
     path's roots.
@@ -69,25 +89,32 @@ def benchmark_chart(
     kpe, kde = np.meshgrid(
         np.linspace(0, kpe_max, n), np.linspace(0, kde_max, n), indexing="ij"
     )
-    dde = assisted_model(2.13, 0.69, 0.2, kpe, kde, 0.1).ravel()
+    grid = assisted_model(2.13, 0.69, 0.2, kpe, kde, 0.1)
+    dde = grid.ravel()
     rng = np.random.default_rng(0)
     npts = dde.size
     with threadpool_limits(limits=threads):
-        # warm the operator caches so that both paths are timed on equal terms
-        rightmost(dde[:8], modes, method="eig")
-        rightmost(dde[:8], modes, method="fast")
+        # warm the caches (operators, compiled kernels) so every path is timed
+        # on equal terms
+        for method in METHODS:
+            rightmost(grid[:9, :9], modes, method=method)
         t_ref, ref = _best_time(lambda: rightmost(dde, modes, method="eig"), repeat)
         t_eig, _ = _best_time(lambda: galerkin_eigenvalues(dde, modes), repeat)
-        t_fast, fast = _best_time(lambda: rightmost(dde, modes, method="fast"), repeat)
+        t_red, _ = _best_time(lambda: rightmost(grid, modes, method="reduced"), repeat)
+        t_fast, fast = _best_time(lambda: rightmost(grid, modes, method="fast"), repeat)
+        fast = _flat(fast)
         out: dict[str, float] = {
             "grid_points": int(npts),
             "modes": int(modes),
             "threads": -1 if threads is None else int(threads),
             "reference_points_per_s": round(npts / t_ref, 1),
             "reference_eigvals_only_points_per_s": round(npts / t_eig, 1),
+            "reduced_points_per_s": round(npts / t_red, 1),
             "fast_points_per_s": round(npts / t_fast, 1),
             "speedup_fast_over_reference": round(t_ref / t_fast, 2),
             "speedup_fast_over_eigvals_only": round(t_eig / t_fast, 2),
+            "speedup_fast_over_reduced": round(t_red / t_fast, 2),
+            "certified_fraction": round(TrackStats.certified / TrackStats.points, 5),
         }
         if loop_points > 0:
             size = min(loop_points, npts)

@@ -13,6 +13,7 @@ dependencies:
   - shapely>=2.0,<3
   - contourpy>=1.2
   - threadpoolctl>=3
+  - numba>=0.60
   - pip
   - pip:
       - -e ../..

@@ -249,8 +249,9 @@ def add_method(p: argparse.ArgumentParser) -> None:
         "--method",
         choices=METHODS,
         default="fast",
-        help="Galerkin eigenvalues from the reduced (N+1)-matrices (fast, default) "
-        "or the full 2N-matrices (eig, the reference); same results",
+        help="fast (default): continuation along the grid certified by "
+        "Routh-Hurwitz counts; reduced: eigenvalues of the (N+1)-matrices; eig: "
+        "eigenvalues of the full 2N-matrices (the reference). Same results",
     )
 
 

@@ -146,7 +146,8 @@ def _newton_step(dde: LinearDDE, lam: np.ndarray) -> tuple[np.ndarray, np.ndarra
     f = characteristic(dde, lam)
     fp = characteristic_derivative(dde, lam)
     floor = np.abs(f) <= FLOOR_ULPS * np.finfo(float).eps * term_scale(dde, lam)
-    with np.errstate(divide="ignore", invalid="ignore"):
+    # (a step of subnormal size overflows limit / size in the unused branch)
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         step = f / fp
         # Damp huge steps (a start far from any root) to keep iterates finite.
         size = np.abs(step)

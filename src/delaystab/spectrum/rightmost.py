@@ -34,6 +34,7 @@ from .galerkin import DEFAULT_MODES, galerkin_eigenvalues, galerkin_operator
 from .reduced import rightmost_fast
 from .rootcount import count_roots_right_of
 from .roots import RightmostResult, choose_rightmost, upper_half
+from .track import rightmost_track
 
 __all__ = [
     "METHODS",
@@ -46,8 +47,9 @@ __all__ = [
     "verify",
 ]
 
-#: Values of the ``method`` keyword of :func:`rightmost`.
-METHODS = ("fast", "eig")
+#: Values of the ``method`` keyword of :func:`rightmost`: the tracking engine
+#: (default), the reduced eigensolve, the reference.
+METHODS = ("fast", "reduced", "eig")
 
 
 def rightmost(
@@ -78,18 +80,26 @@ def rightmost(
     rtol : float
         A polished root farther than ``rtol * (1 + |λ_G|)`` from its Galerkin start
         ``λ_G`` counts as a different root (the start was spurious).
-    method : {"fast", "eig"}
-        How the Galerkin eigenvalues are computed. ``"eig"`` is the reference: one
+    method : {"fast", "reduced", "eig"}
+        How the Galerkin eigenvalues are found. ``"eig"`` is the reference: one
         stacked :func:`numpy.linalg.eigvals` on the full :math:`2N \\times 2N`
-        matrices :math:`L`. ``"fast"`` (default) gets the same eigenvalues from the
+        matrices :math:`L`. ``"reduced"`` gets the same eigenvalues from the
         :math:`(N+1) \\times (N+1)` matrices of :mod:`delaystab.spectrum.reduced`
-        plus the :math:`N-1` eigenvalues every :math:`L` of the same delays shares, and
-        polishes only the candidates that can still be chosen; the result has the
-        same semantics (same root, ``flagged``, residual).
+        plus the :math:`N-1` eigenvalues every :math:`L` of the same delays shares,
+        and polishes only the candidates that can still be chosen. ``"fast"``
+        (default, :mod:`delaystab.spectrum.track`) follows the rightmost eigenvalues
+        along the batch (a grid's rows) by Newton's method on the characteristic
+        polynomial of the reduced matrix, certifies them with Routh–Hurwitz counts,
+        and uses the reduced eigensolve wherever a certificate fails. All three
+        have the same semantics (same root, ``flagged``, residual).
     """
     if method not in METHODS:
         raise ValueError(f"method must be one of {METHODS}, got {method!r}")
     if method == "fast":
+        return rightmost_track(
+            dde, modes, k=k, polish=polish, candidates=candidates, rtol=rtol
+        )
+    if method == "reduced":
         return rightmost_fast(
             dde, modes, k=k, polish=polish, candidates=candidates, rtol=rtol
         )

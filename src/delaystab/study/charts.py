@@ -83,9 +83,10 @@ def exoskeleton_chart(
     modes : int
         Galerkin order.
     constants : BodyConstants, optional
-    method : {"fast", "eig"}
-        Passed to :func:`~delaystab.spectrum.rightmost`: the reduced-matrix engine
-        (default) or the reference eigenvalues of the full Galerkin matrices.
+    method : {"fast", "reduced", "eig"}
+        Passed to :func:`~delaystab.spectrum.rightmost`: the tracking engine
+        (default), the reduced eigensolve, or the reference eigenvalues of the full
+        Galerkin matrices.
 
     Returns
     -------
