@@ -10,12 +10,14 @@ from threadpoolctl import threadpool_limits
 
 from .geometry.grid_area import grid_area
 from .geometry.regions import exoskeleton_model, exoskeleton_region, stable_region
+from .geometry.tau_e_max import tau_e_max, tau_e_max_scan
 from .model.models import assisted_model
+from .model.paper import REFLEX_POINTS
 from .spectrum.galerkin import DEFAULT_MODES, galerkin_eigenvalues
 from .spectrum.rightmost import METHODS, rightmost, rightmost_loop
 from .spectrum.track import TrackStats
 
-__all__ = ["benchmark_area", "benchmark_chart"]
+__all__ = ["benchmark_area", "benchmark_chart", "benchmark_tau_e_max"]
 
 
 def _best_time(func: Callable[[], object], repeat: int) -> tuple[float, object]:
@@ -204,3 +206,47 @@ def benchmark_area(
     out["grid_n_for_1e-5"] = round(float(n5))
     out["speedup_at_1e-5"] = round(float(dt * (n5 / n) ** 2 / t_exact))
     return out
+
+
+def benchmark_tau_e_max(
+    tau_bs: tuple[float, ...] = (0.2, 0.256),
+    gains: tuple[str, ...] = ("P0", "P1", "P2", "P3"),
+    scan_points: int = 100,
+) -> dict[str, float]:
+    """Seconds per call of τ_e* and its intervals: the witness walk
+    (:func:`~delaystab.geometry.tau_e_max.tau_e_max`) against the scan with
+    bisection by full region constructions that it replaced
+    (:func:`~delaystab.geometry.tau_e_max.tau_e_max_scan` at the same defaults),
+    for the paper's reflex gain sets at the delays ``tau_bs``; and the largest
+    difference of their interval ends (the scan's own accuracy is its ``tol``,
+    1e-5 s; the walk's witnesses are stable up to its ends).
+
+    CPU seconds (``time.process_time``), so the figure does not depend on the
+    machine's other load.
+    """
+    t_walk = t_scan = 0.0
+    worst, calls, certified = 0.0, 0, 0
+    for name in gains:
+        kpb, kdb = REFLEX_POINTS[name]
+        for tb in tau_bs:
+            t0 = time.process_time()
+            new = tau_e_max(kpb, kdb, tb, scan_points=scan_points)
+            t1 = time.process_time()
+            old = tau_e_max_scan(kpb, kdb, tb, scan_points=scan_points)
+            t2 = time.process_time()
+            t_walk, t_scan = t_walk + (t1 - t0), t_scan + (t2 - t1)
+            calls += 1
+            certified += int(new.certified)
+            if len(new.intervals) != len(old.intervals):
+                worst = float("inf")
+                continue
+            for (a, b), (c, d) in zip(new.intervals, old.intervals, strict=True):
+                worst = max(worst, abs(a - c), abs(b - d))
+    return {
+        "tau_e_max_calls": calls,
+        "tau_e_max_scan_s_per_call": round(t_scan / calls, 4),
+        "tau_e_max_walk_s_per_call": round(t_walk / calls, 4),
+        "speedup_tau_e_max_walk_over_scan": round(t_scan / t_walk, 2),
+        "tau_e_max_worst_abs_difference_s": worst,
+        "tau_e_max_certified_calls": certified,
+    }

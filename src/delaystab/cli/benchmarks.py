@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from ..bench import benchmark_area, benchmark_chart
+from ..bench import benchmark_area, benchmark_chart, benchmark_tau_e_max
 from .args import add_json, add_modes, emit, grids, integer
 
 __all__ = ["register"]
@@ -18,6 +18,8 @@ def _bench(args: argparse.Namespace) -> int:
         threads=None if args.threads == 0 else args.threads,
         repeat=args.repeat,
     )
+    if not args.skip_tau_e_max:
+        out.update(benchmark_tau_e_max())
     width = max(len(k) for k in out)
     emit(args, out, "\n".join(f"{k:>{width}}: {v}" for k, v in out.items()))
     return 0
@@ -38,7 +40,9 @@ def register(sub) -> None:
         "chart (P0, tau_b = 0.2 s, tau_e = 0.1 s): points per second of the "
         "reference path (eigenvalues of the full Galerkin matrices), of its "
         "eigenvalue call alone, of the fast path, their ratios and the worst "
-        "difference of the fast path from the reference; on one thread.",
+        "difference of the fast path from the reference; on one thread. Then "
+        "the CPU seconds per call of tau_e* and its intervals (P0-P3 at tau_b = "
+        "0.2 and 0.256 s): the witness walk against the scan with bisection.",
     )
     p.add_argument(
         "--grid",
@@ -63,6 +67,11 @@ def register(sub) -> None:
         type=integer(1, 100),
         default=1,
         help="report the best of this many runs of each timing (default 1)",
+    )
+    p.add_argument(
+        "--skip-tau-e-max",
+        action="store_true",
+        help="leave out the tau_e* timings (about 10 s)",
     )
     add_modes(p)
     add_json(p)

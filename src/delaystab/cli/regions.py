@@ -76,13 +76,26 @@ def _tau_e_max(args: argparse.Namespace) -> int:
         "intervals": [[a, b] for a, b in r.intervals],
         "tol": r.tol,
         "tau_range": list(r.tau_range),
+        "certified": r.certified,
+        "witness": None if r.witness is None else list(r.witness),
     }
     spans = ", ".join(f"({a:.6g}, {b:.6g}]" for a, b in r.intervals) or "none"
     if r.tau_e_max is None:
         head = f"stabilizable for every tau_e up to {r.tau_range[1]:g} s"
     else:
-        head = f"tau_e* = {r.tau_e_max:.6f} s (+- {r.tol / 2:.1g} s)"
-    emit(args, payload, f"{head}; stabilizable tau_e intervals: {spans}")
+        head = f"tau_e* = {r.tau_e_max:.8f} s"
+    if r.witness is not None:
+        head += (
+            f" (K_pe = {r.witness[0]:.6g} N*m/rad, K_de = {r.witness[1]:.6g} "
+            "N*m*s/rad stable up to there)"
+        )
+    note = (
+        "every stretch proven by stable witnesses, every end by an empty stable set"
+        if r.certified
+        else "NOT fully certified: somewhere probes decided "
+        f"(ends to {r.tol / 100:.0e} s)"
+    )
+    emit(args, payload, f"{head}; stabilizable tau_e intervals: {spans}; {note}")
     return 0
 
 
@@ -166,14 +179,16 @@ def register(sub) -> None:
         type=tolerance,
         default=1e-5,
         metavar="S",
-        help="bisection tolerance in s, 1e-9 to 0.01 (default 1e-5)",
+        help="accuracy in s of an end the witness walk does not reach exactly "
+        "(it then bisects to tol / 100), 1e-9 to 0.01 (default 1e-5)",
     )
     p.add_argument(
         "--scan-points",
         type=integer(2, 100_000),
         default=n_scan,
         metavar="N",
-        help=f"uniform scan points before bisection, 2..100000 (default {n_scan})",
+        help="uniform delays tested for stabilizable intervals after tau_e*, "
+        f"2..100000 (default {n_scan}); tau_e* itself does not depend on them",
     )
     add_json(p)
     p.set_defaults(func=_tau_e_max)

@@ -33,6 +33,7 @@ from .dsubdivision import BoundaryCurves, branch_points, line_position
 __all__ = [
     "WINDOWS",
     "StableRegion",
+    "coarse_region",
     "exoskeleton_model",
     "exoskeleton_region",
     "stable_region",
@@ -118,17 +119,28 @@ def _initial_frame(dde, term, axes, kind, clip) -> tuple[float, float, float, fl
     if clip is not None:
         return tuple(float(c) for c in clip)
     tau = dde.delays[term]
+    w1 = first_turn(tau, dde, term)
+    w = np.linspace(0.0, w1, 2001)
+    x, y = branch_points(dde, term, w)
+    return frame_from_branch(x, y, line_position(dde, term), tau, axes, kind)
+
+
+def first_turn(tau: float, dde: LinearDDE, term: int) -> float:
+    """The frequency up to which :func:`_initial_frame` takes the branch's extent:
+    its first half turn, and at least the frequencies of the other terms."""
     a = float(np.sum(np.abs(dde.A)))
     others = [k for k in range(dde.n_delays) if k != term]
     b0 = abs(float(dde.c0)) + float(np.sum(np.abs(dde.P[..., others])))
     b1 = abs(float(dde.c1)) + float(np.sum(np.abs(dde.D[..., others])))
     q = max(1.0 - a, 1e-3)
-    w_other = math.sqrt(b0 / q) + b1 / q
-    w1 = max(math.pi / tau, w_other)
-    w = np.linspace(0.0, w1, 2001)
-    x, y = branch_points(dde, term, w)
+    return max(math.pi / tau, math.sqrt(b0 / q) + b1 / q)
+
+
+def frame_from_branch(x, y, line_x, tau, axes, kind):
+    """The frame of :func:`_initial_frame` from the branch's points ``(x, y)``
+    (coefficient units) over its first half turn and the line ``x = line_x``."""
     u, v = axes.to_user(x, y)
-    lx = float(axes.to_user(line_position(dde, term), 0.0)[0])
+    lx = float(axes.to_user(line_x, 0.0)[0])
     # A stable point has Delta(0) = R(0) - x < 0 (else a real root > 0): it lies on
     # the side of the line x = R(0) where x is larger.
     right = axes.scale[0] > 0
@@ -204,6 +216,19 @@ def _find_frame(dde, term, axes, kind, clip, chord_tol, max_expand=12):
         f"the stable set still reaches the frame's edge after {max_expand} "
         f"expansions (frame {frame}): it may be unbounded"
     )
+
+
+def coarse_region(
+    dde: LinearDDE, term: int, axes: GainAxes, window: str = "first-quadrant"
+):
+    """The stable set at the coarse chord tolerance only (user units; an empty
+    polygon when there is none): a quick look for witnesses and for emptiness at a
+    glance. Its faces are classified like :func:`stable_region`'s, its edges are
+    :data:`COARSE_CHORD_TOL` of the frame from the exact curves."""
+    if window not in WINDOWS:
+        raise ValueError(f"window must be one of {WINDOWS}, got {window!r}")
+    coarse, _ = _find_frame(dde, term, axes, window, None, COARSE_CHORD_TOL)
+    return coarse.norm.to_user_geom(coarse.stable)
 
 
 def stable_region(
@@ -304,11 +329,17 @@ def _check_region_args(dde, scale, window, clip, axes, rtol):
 
 def _refine(dde, term, axes, kind, frame, tol, rtol, max_refine):
     """Fine passes at chord tolerance ``tol`` (divided by 16 per round) until the
-    Richardson error estimate meets ``rtol``; the last pass, area, error, frame."""
+    Richardson error estimate meets ``rtol``; the last pass, area, error, frame.
+
+    A fine pass whose stable set reaches an open frame edge (which the coarse
+    passes ruled out) widens the frame by half and is repeated.
+    """
+    p2 = None
     for _ in range(max_refine + 1):
         p1 = run_pass(dde, term, axes, frame, tol)
-        if any(_touching(p1.stable, kind)):  # pragma: no cover - safety net
-            frame = _expand(frame, _touching(p1.stable, kind), 0.5)
+        touch = _touching(p1.stable, kind)
+        if any(touch):
+            frame = _expand(frame, touch, 0.5)
             continue
         p2 = run_pass(dde, term, axes, frame, tol, p1.curves.refined(dde))
         a1, a2 = p1.area, p2.area
@@ -317,6 +348,11 @@ def _refine(dde, term, axes, kind, frame, tol, rtol, max_refine):
         if err <= rtol * area or p2.stable.is_empty:
             break
         tol /= 16.0
+    if p2 is None:  # every round widened the frame: keep the last one as it is
+        p1 = run_pass(dde, term, axes, frame, tol)
+        p2 = run_pass(dde, term, axes, frame, tol, p1.curves.refined(dde))
+        a1, a2 = p1.area, p2.area
+        err, area = abs(a2 - a1) / 3.0, a2 + (a2 - a1) / 3.0
     return p2, area, err, frame
 
 

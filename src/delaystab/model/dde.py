@@ -173,15 +173,15 @@ class LinearDDE:
             gives the shape of the result (``A_j`` and every other term are kept).
         """
         term = self.check_term(term)
-        x = np.asarray(P, dtype=float)
-        y = np.asarray(D, dtype=float)
+        x = _as_float_array("P", P)
+        y = _as_float_array("D", D)
         shape = np.broadcast_shapes(self.shape, x.shape, y.shape)
         k = self.n_delays
         newP = np.broadcast_to(self.P, (*shape, k)).copy()
         newD = np.broadcast_to(self.D, (*shape, k)).copy()
         newP[..., term] = x
         newD[..., term] = y
-        return LinearDDE(
+        return LinearDDE._derived(  # only the new gains needed checking
             np.broadcast_to(self.c0, shape),
             np.broadcast_to(self.c1, shape),
             self.delays,

@@ -469,7 +469,8 @@ def test_cli_chart_method_and_bench(tmp_path, capsys):
         main([*args, "--out", str(out), "--method", "dense"])
     assert exc.value.code == 2
     assert "--method" in capsys.readouterr().err
-    assert main(["bench", "--grid", "12", "--loop-points", "20", "--json"]) == 0
+    bench = ["bench", "--grid", "12", "--loop-points", "20", "--skip-tau-e-max"]
+    assert main([*bench, "--json"]) == 0
     rep = json.loads(capsys.readouterr().out)
     for key in (
         "reference_points_per_s",
