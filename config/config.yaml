@@ -73,3 +73,28 @@ tau_e_max:             # largest tolerable exoskeleton delay against tau_b
 figures:
   formats: [png, pdf]
   dpi: 150
+
+nonlinear:             # the nonlinear model of eqs. 17-22 in time (docs/nonlinear.md)
+  enabled: true        # false: no nonlinear job (quick runs)
+  velocity_model: linear   # linear (eq. 22) or ashby (eq. 21 as printed)
+  gravity: linear      # linear (m g l theta, eq. 19) or sin (m g l sin theta)
+  max_step: 0.005      # s; the step used divides every delay (and sway.dt_out)
+  theta_fall: 0.14     # rad: fall angle = the range of the fits of eqs. 20 (8 deg)
+  horizon: 30          # s: T of the recovery definition
+  window: 2            # s: recovered = amplitude over the last window < theta0/2
+  decision_margin: 1.0e-6  # rad: closer to a threshold than this is undecided
+  sway:                # theta(t) after a held lean, every Fig. 4/5 panel
+    theta0: 0.05       # rad
+    t_end: 10          # s
+    dt_out: 0.01       # s
+    torque_limit: null # N m for the assisted case; null: none (the paper's)
+    gain_resolution: 41  # assisted gains: most damped point of this grid
+  basin:               # recovery-basin maps over (Kpe, Kde), every Fig. 5 panel
+    resolution: 15     # points per gain axis over the panel's chart window
+    torque_limits: [null, 20]  # N m; null: none
+    scan_points: 7     # scan leans k theta_fall/7 (+ tol, reference_lean)
+    tol: 1.0e-4        # rad: width of the final bracket
+    refine: 3          # leans per bracket per round (1: bisection)
+    reference_lean: 0.05   # rad: its outcome is reported
+    step_check_points: 8   # per job: final brackets recomputed at half the step
+    chunk_size: 450    # (torque limit, Kpe, Kde) points per job

@@ -28,3 +28,20 @@ def chart_params(wildcards):
 
 def tau_e_max_params(wildcards):
     return to_params(PLAN.tau_e_max_spec(wildcards.gains))
+
+
+def sway_params(wildcards):
+    """What one sway job depends on: its panel and the nonlinear keys."""
+    return to_params(PLAN.sway_spec(wildcards.panel))
+
+
+def recovery_chunk_params(wildcards):
+    """What one recovery-map job depends on (a change reruns just that job)."""
+    return to_params(
+        PLAN.recovery_chunk_spec(wildcards.basin_gains, wildcards.basin_chunk)
+    )
+
+
+def recovery_inputs(wildcards):
+    """Every recovery chunk file, by gain set."""
+    return PLAN.recovery_chunk_files()

@@ -259,3 +259,152 @@ properties:
         minimum: 50
         maximum: 1200
         default: 150
+  nonlinear:
+    description: >
+      The nonlinear model of eqs. 17-22 in the time domain (docs/nonlinear.md):
+      sway after a held lean for every Fig. 4/5 panel, and recovery-basin maps
+      over (Kpe, Kde) for every Fig. 5 panel, with and without torque limits.
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      enabled:
+        description: Off-switch; false plans no nonlinear job (quick runs).
+        type: boolean
+        default: true
+      velocity_model:
+        description: >
+          Torque-velocity factors: linear (eq. 22, the paper's) or ashby (eq. 21
+          as printed, discontinuous at 16 and -5.7 rad/s).
+        enum: [linear, ashby]
+        default: linear
+      gravity:
+        description: Gravitational torque m g l theta (linear, eq. 19) or m g l sin(theta).
+        enum: [linear, sin]
+        default: linear
+      max_step:
+        description: >
+          Largest integration step (s); the step used is the largest one <= this
+          on which every delay (and the sway output step) is a whole number of
+          steps.
+        $ref: "#/$defs/posnum"
+        maximum: 0.05
+        default: 0.005
+      theta_fall:
+        description: >
+          Fall angle (rad); 0.14 rad = 8 degrees is the range over which eqs. 20
+          were fitted.
+        $ref: "#/$defs/posnum"
+        maximum: 1.0
+        default: 0.14
+      horizon:
+        description: Simulated time T of the recovery definition (s).
+        $ref: "#/$defs/posnum"
+        maximum: 600
+        default: 30
+      window:
+        description: >
+          Final window (s) over which the sway amplitude is measured; recovered
+          means below half the initial lean there (and no fall).
+        $ref: "#/$defs/posnum"
+        default: 2
+      decision_margin:
+        description: >
+          An outcome whose deciding quantity (peak lean against theta_fall,
+          final amplitude against half the lean) is within this (rad) of its
+          threshold is undecided.
+        type: number
+        minimum: 0
+        default: 1.0e-6
+      sway:
+        description: Sway figures at the settings of every Fig. 4/5 panel.
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          theta0:
+            description: Held lean theta_0 (rad) released at t = 0.
+            $ref: "#/$defs/posnum"
+            default: 0.05
+          t_end:
+            description: Simulated time (s); the outcome uses the final window.
+            $ref: "#/$defs/posnum"
+            maximum: 600
+            default: 10
+          dt_out:
+            description: Output step of the time series (s).
+            $ref: "#/$defs/posnum"
+            default: 0.01
+          torque_limit:
+            description: Exoskeleton torque limit of the assisted case (N m); null is none.
+            type: [number, "null"]
+            exclusiveMinimum: 0
+            default: null
+          gain_resolution:
+            description: >
+              The assisted case uses the most damped point of a grid of this many
+              points per axis over the panel's chart window.
+            type: integer
+            minimum: 2
+            maximum: 401
+            default: 41
+      basin:
+        description: Recovery-basin maps over (Kpe, Kde) for every Fig. 5 panel.
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          resolution:
+            description: Grid points per gain axis over the panel's chart window.
+            type: integer
+            minimum: 2
+            maximum: 401
+            default: 15
+          torque_limits:
+            description: Exoskeleton torque limits (N m) of the maps; null is none.
+            type: array
+            minItems: 1
+            maxItems: 16
+            uniqueItems: true
+            items:
+              type: [number, "null"]
+              exclusiveMinimum: 0
+            default: [null, 20]
+          scan_points:
+            description: >
+              Scan leans k theta_fall / n, k = 1..n (plus tol and the reference
+              lean) before the bracket of the first failure is refined.
+            type: integer
+            minimum: 1
+            maximum: 100
+            default: 7
+          tol:
+            description: Width (rad) of the final bracket of the basin.
+            $ref: "#/$defs/posnum"
+            default: 1.0e-4
+          refine:
+            description: >
+              Leans tried inside every bracket per round (1 is bisection; more
+              means fewer, larger batches).
+            type: integer
+            minimum: 1
+            maximum: 64
+            default: 3
+          reference_lean:
+            description: A scan lean whose outcome is reported (rad).
+            $ref: "#/$defs/posnum"
+            default: 0.05
+          step_check_points:
+            description: >
+              Points per job whose final bracket is recomputed with half the
+              step (0 skips the check).
+            type: integer
+            minimum: 0
+            maximum: 10000
+            default: 8
+          chunk_size:
+            description: (torque limit, Kpe, Kde) points per job.
+            type: integer
+            minimum: 1
+            maximum: 1000000
+            default: 450

@@ -11,12 +11,16 @@ __all__ = [
     "AREAS_TABLE",
     "CONVERGENCE_TABLE",
     "HEALTH_TABLE",
+    "RECOVERY",
+    "RECOVERY_TABLE",
     "TABLE1",
     "TAU_E_MAX_TABLE",
     "chart_file",
     "chunk_file",
     "chunk_id",
     "figure_file",
+    "recovery_chunk_file",
+    "sway_file",
     "tau_e_max_file",
 ]
 
@@ -26,6 +30,8 @@ HEALTH_TABLE = "tables/health.csv"
 TABLE1 = "tables/table1.csv"
 CONVERGENCE_TABLE = "tables/convergence.csv"
 TAU_E_MAX_TABLE = "tables/tau_e_max.csv"
+RECOVERY = "recovery.nc"
+RECOVERY_TABLE = "tables/recovery.csv"
 
 
 def chunk_id(k: int) -> str:
@@ -51,3 +57,13 @@ def tau_e_max_file(gains: str) -> str:
 def figure_file(name: str, ext: str) -> str:
     """Figure ``name`` in format ``ext``."""
     return f"figures/{name}.{ext}"
+
+
+def recovery_chunk_file(gains: str, k: int) -> str:
+    """Chunk ``k`` of the recovery-basin map of the Fig. 5 panel of ``gains``."""
+    return f"recovery/{gains}/chunk_{chunk_id(k)}.nc"
+
+
+def sway_file(panel: str) -> str:
+    """The sway after a lean at the settings of chart ``panel`` (``fig4a``, ...)."""
+    return f"sway/{panel}.nc"

@@ -173,6 +173,84 @@ VARIABLES = MappingProxyType(
         "ring_size": Variable("number of vertices of each stable-set ring", "1"),
         "ring_polygon": Variable("index of the polygon the ring belongs to", "1"),
         "ring_is_hole": Variable("1 for a hole, 0 for an outer ring", "1"),
+        # the nonlinear model in the time domain (docs/nonlinear.md)
+        "time": Variable("time since the release of the lean", "s", "time $t$", "s"),
+        "theta": Variable("lean angle theta", "rad", r"lean $\theta$", "rad"),
+        "theta_dot": Variable(
+            "angular velocity omega = dtheta/dt", "rad s-1", r"$\omega$", "rad/s"
+        ),
+        "activation": Variable(
+            "muscle activation u (eq. 18, clipped to [-1, 1])", "1", "activation $u$"
+        ),
+        "exo_torque": Variable(
+            "exoskeleton torque T_e", "N m", "exoskeleton torque $T_e$", "N·m"
+        ),
+        "theta_linear": Variable(
+            "lean angle of the linearized model (eq. 27)",
+            "rad",
+            r"linear prediction $\theta$",
+            "rad",
+        ),
+        "case": Variable("simulated case", "1"),
+        "theta0": Variable("initial (held) lean theta_0", "rad", r"$\theta_0$", "rad"),
+        "outcome": Variable(
+            "outcome: 0 recovers, 1 bounded, 2 falls, 3 undecided", "1", "outcome"
+        ),
+        "outcome_linear": Variable(
+            "outcome of the linearized model: 0 recovers, 1 bounded, 2 falls, "
+            "3 undecided",
+            "1",
+        ),
+        "fall_time": Variable(
+            "first time |theta| exceeds the fall angle (NaN: no fall)", "s"
+        ),
+        "torque_limit": Variable(
+            "exoskeleton torque limit (inf: none)", "N m", "torque limit", "N·m"
+        ),
+        "step": Variable("integration step", "s"),
+        "Kpe_grid": Variable(
+            "exoskeleton proportional gain K_pe of the grid",
+            "N m rad-1",
+            "$K_{pe}$",
+            "N·m/rad",
+        ),
+        "Kde_grid": Variable(
+            "exoskeleton derivative gain K_de of the grid",
+            "N m s rad-1",
+            "$K_{de}$",
+            "N·m·s/rad",
+        ),
+        "basin": Variable(
+            "recovery basin: largest lean that recovers (NaN unless decided)",
+            "rad",
+            r"recovery basin: largest recovering lean $\theta_0$",
+            "rad",
+        ),
+        "basin_lower": Variable(
+            "end of the first interval of recovering leans from 0", "rad"
+        ),
+        "basin_status": Variable(
+            "basin status: 0 decided, 1 non-monotone, 2 undecided", "1"
+        ),
+        "outcome_at_fall_angle": Variable(
+            "outcome of the lean theta_fall: 0 recovers, 1 bounded, 2 falls, "
+            "3 undecided",
+            "1",
+        ),
+        "outcome_at_lean": Variable(
+            "outcome of the reference lean: 0 recovers, 1 bounded, 2 falls, "
+            "3 undecided",
+            "1",
+        ),
+        "cycle_amplitude": Variable(
+            "limit-cycle amplitude (half peak-to-peak lean; NaN: none settled)",
+            "rad",
+            "limit-cycle amplitude",
+            "rad",
+        ),
+        "cycle_period": Variable(
+            "limit-cycle period (NaN: none settled)", "s", "limit-cycle period", "s"
+        ),
     }
 )
 

@@ -20,6 +20,8 @@ from jsonschema.exceptions import ValidationError, best_match
 from snakemake.exceptions import WorkflowError
 from snakemake.utils import validate
 
+from ..timedomain.model import DORSI_FIT, PLANTAR_FIT
+from ..timedomain.steps import commensurate_step
 from .schema import SCHEMA_PATH
 
 __all__ = [
@@ -225,6 +227,83 @@ def check_config(config: Mapping[str, Any]) -> None:
             _known(f"charts.{fig}[{i}].gains", [p["gains"]], gains)
             _number(f"charts.{fig}[{i}].tau_b", p["tau_b"])
             _number(f"charts.{fig}[{i}].tau_e", p["tau_e"])
+    check_nonlinear(config)
+
+
+def check_nonlinear(config: Mapping[str, Any]) -> None:
+    """The ``nonlinear`` section: finite numbers, ranges between keys, and (when
+    enabled) what the simulator needs: the torque scale of eqs. 20, one gain set
+    per Fig. 5 panel (the maps are indexed by it), and a step that divides every
+    panel's delays and the sway output step."""
+    nl = config["nonlinear"]
+    for key in ("max_step", "theta_fall", "horizon", "window", "decision_margin"):
+        _number(f"nonlinear.{key}", nl[key])
+    sway, basin = nl["sway"], nl["basin"]
+    for key in ("theta0", "t_end", "dt_out"):
+        _number(f"nonlinear.sway.{key}", sway[key])
+    if sway["torque_limit"] is not None:
+        _number("nonlinear.sway.torque_limit", sway["torque_limit"])
+    for i, lim in enumerate(basin["torque_limits"]):
+        if lim is not None:
+            _number(f"nonlinear.basin.torque_limits[{i}]", lim)
+    for key in ("tol", "reference_lean"):
+        _number(f"nonlinear.basin.{key}", basin[key])
+    if not nl["window"] < nl["horizon"]:
+        _fail("nonlinear.window", nl["window"], f"must be < horizon ({nl['horizon']})")
+    if not nl["window"] < sway["t_end"]:
+        _fail(
+            "nonlinear.sway.t_end", sway["t_end"], f"must be > window ({nl['window']})"
+        )
+    if not nl["decision_margin"] < nl["theta_fall"]:
+        _fail(
+            "nonlinear.decision_margin", nl["decision_margin"], "must be < theta_fall"
+        )
+    top = nl["theta_fall"] / basin["scan_points"]
+    if not basin["tol"] < top:
+        _fail(
+            "nonlinear.basin.tol",
+            basin["tol"],
+            f"must be < theta_fall / scan_points ({top:g})",
+        )
+    if not basin["reference_lean"] <= nl["theta_fall"]:
+        _fail(
+            "nonlinear.basin.reference_lean",
+            basin["reference_lean"],
+            "must be <= theta_fall",
+        )
+    if nl["enabled"]:
+        _check_simulable(config)
+
+
+def _check_simulable(config: Mapping[str, Any]) -> None:
+    upright = PLANTAR_FIT[2] - DORSI_FIT[2]
+    scale = config["constants"]["torque_scale"]
+    if abs(scale - upright) > 1e-9 * upright:
+        _fail(
+            "constants.torque_scale",
+            scale,
+            f"the nonlinear model needs T_theta^P(0) - T_theta^D(0) = {upright:.2f} of "
+            "eqs. 20 (or set nonlinear.enabled: false)",
+        )
+    nl = config["nonlinear"]
+    seen: dict[str, int] = {}
+    for i, p in enumerate(config["charts"]["fig5"]):
+        if p["gains"] in seen:
+            _fail(
+                f"charts.fig5[{i}].gains",
+                p["gains"],
+                f"already panel {seen[p['gains']]}: the recovery maps need one Fig. 5 "
+                "panel per gain set (or set nonlinear.enabled: false)",
+            )
+        seen[p["gains"]] = i
+    for fig in ("fig4", "fig5"):
+        for i, p in enumerate(config["charts"][fig]):
+            try:
+                commensurate_step(
+                    (p["tau_b"], p["tau_e"], nl["sway"]["dt_out"]), nl["max_step"]
+                )
+            except ValueError as exc:
+                _fail("nonlinear.max_step", nl["max_step"], f"charts.{fig}[{i}]: {exc}")
 
 
 def chunk_combinations(

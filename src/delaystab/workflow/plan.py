@@ -19,6 +19,7 @@ from ..model.paper import REFLEX_POINTS
 from ..store import layout
 from ..study.health import HealthTolerances
 from .config import axis_values, chunk_combinations
+from .plan_nonlinear import NonlinearSpecs
 from .specs import (
     AggregateSpec,
     AreaMapChunkSpec,
@@ -30,7 +31,7 @@ from .specs import (
     TauEMaxSpec,
 )
 
-__all__ = ["FIGURES", "FigureJob", "Plan", "panel_names"]
+__all__ = ["FIGURES", "NONLINEAR_FIGURES", "FigureJob", "Plan", "panel_names"]
 
 #: Folder of the results, relative to the workflow's working directory.
 RESULTS = "results"
@@ -70,7 +71,13 @@ FIGURES = (
     ("fig6", "figure_6", "fig6.rst"),
     ("fig7", "figure_7", "fig7.rst"),
     ("tau_e_max", "figure_tau_e_max", "tau_e_max.rst"),
+    ("sway4", "figure_sway4", "sway4.rst"),
+    ("sway5", "figure_sway5", "sway5.rst"),
+    ("recovery", "figure_recovery", "recovery.rst"),
 )
+
+#: The figures of the nonlinear model (planned only with ``nonlinear.enabled``).
+NONLINEAR_FIGURES = frozenset({"sway4", "sway5", "recovery"})
 
 
 def _results(path: str) -> str:
@@ -81,7 +88,7 @@ def _pair(value: Sequence[float]) -> tuple[float, float]:
     return (float(value[0]), float(value[1]))
 
 
-class Plan:
+class Plan(NonlinearSpecs):
     """Everything the rules need from a validated configuration."""
 
     def __init__(self, config: Mapping[str, Any]) -> None:
@@ -98,6 +105,13 @@ class Plan:
             names = panel_names(fig, len(charts[fig]))
             self.panels.update(zip(names, charts[fig], strict=True))
         self.charts = ["fig2", "fig3b", *self.panels]
+        self.nonlinear = config["nonlinear"]
+        on = bool(self.nonlinear["enabled"])
+        #: Panels with a sway job; Fig. 5 panels with a recovery map, by gain set.
+        self.sway_panels = list(self.panels) if on else []
+        self.basin_panels = {
+            self.panels[c]["gains"]: c for c in self.panels if on and c[:4] == "fig5"
+        }
 
     # --------------------------------------------------------------- helpers
     @cached_property
@@ -124,6 +138,11 @@ class Plan:
             "gains": self.choice(sorted(set(self.gains) | set(self.tau_e_max_gains))),
             "chunk": self.choice(chunk_ids),
             "chart": self.choice(self.charts),
+            "panel": self.choice(self.sway_panels),
+            "basin_gains": self.choice(list(self.basin_panels)),
+            "basin_chunk": self.choice(
+                [layout.chunk_id(k) for k in range(self.basin_chunks)]
+            ),
         }
 
     # ----------------------------------------------------------------- files
@@ -158,6 +177,21 @@ class Plan:
             }
         )
         return [_results(layout.chunk_file(gains, k)) for k in ks]
+
+    # --------------------------------------------------------- nonlinear files
+    def sway_files(self, prefix: str) -> list[str]:
+        return [
+            _results(layout.sway_file(c)) for c in self.sway_panels if c[:4] == prefix
+        ]
+
+    def recovery_chunk_files(self) -> dict[str, list[str]]:
+        return {
+            g: [
+                _results(layout.recovery_chunk_file(g, k))
+                for k in range(self.basin_chunks)
+            ]
+            for g in self.basin_panels
+        }
 
     # ----------------------------------------------------------------- specs
     def chunk_spec(self, gains: str, chunk: str | int) -> AreaMapChunkSpec:
@@ -248,7 +282,12 @@ class Plan:
     # --------------------------------------------------------------- figures
     def figures(self) -> list[FigureJob]:
         """One :class:`FigureJob` per row of :data:`FIGURES`."""
-        return [self._figure(name, rule, caption) for name, rule, caption in FIGURES]
+        on = bool(self.nonlinear["enabled"])
+        return [
+            self._figure(name, rule, caption)
+            for name, rule, caption in FIGURES
+            if on or name not in NONLINEAR_FIGURES
+        ]
 
     def _figure(self, name: str, rule: str, caption: str) -> FigureJob:
         inputs, options = self._figure_inputs(name)
@@ -290,6 +329,19 @@ class Plan:
             return {"areas": _results(layout.AREAS)}, {}
         if name == "tau_e_max":
             return {"table": _results(layout.TAU_E_MAX_TABLE)}, {}
+        if name in ("sway4", "sway5"):
+            fig = f"fig{name[-1]}"
+            title = (
+                f"Sway after a held lean of {self.nonlinear['sway']['theta0']:g} rad "
+                f"at the settings of Fig. {name[-1]}: nonlinear model and linear "
+                "prediction (eq. 27)"
+            )
+            return {"sway": self.sway_files(fig)}, {"suptitle": title}
+        if name == "recovery":
+            charts = [
+                _results(layout.chart_file(c)) for c in self.basin_panels.values()
+            ]
+            return {"recovery": _results(layout.RECOVERY), "charts": charts}, {}
         raise KeyError(name)  # pragma: no cover - FIGURES lists every name
 
     # --------------------------------------------------------------- targets
@@ -305,6 +357,8 @@ class Plan:
                 layout.TAU_E_MAX_TABLE,
             )
         ]
+        if self.nonlinear["enabled"]:
+            out += [_results(layout.RECOVERY), _results(layout.RECOVERY_TABLE)]
         for job in self.figures():
             out += job.outputs
         return out

@@ -24,9 +24,13 @@ __all__ = [
     "AreaMapChunkSpec",
     "ConvergenceSpec",
     "FigureSpec",
+    "NonlinearSettings",
     "PanelChartSpec",
     "PendulumChartSpec",
+    "RecoveryAggregateSpec",
+    "RecoveryChunkSpec",
     "ReflexChartSpec",
+    "SwaySpec",
     "TauEMaxSpec",
     "from_params",
     "to_params",
@@ -125,6 +129,78 @@ class ConvergenceSpec:
     tau_b: float
     constants: BodyConstants
     modes: tuple[int, ...]
+
+
+@dataclass(frozen=True)
+class NonlinearSettings:
+    """The ``nonlinear`` keys every time-domain job uses (the horizon is not one:
+    the sway runs for its own ``t_end``)."""
+
+    velocity_model: str
+    gravity: str
+    max_step: float
+    theta_fall: float
+    window: float
+    decision_margin: float
+
+
+@dataclass(frozen=True)
+class SwaySpec:
+    """The sway after a lean at the settings of one Fig. 4/5 panel."""
+
+    name: str
+    gains: str
+    pair: Pair
+    tau_b: float
+    tau_e: float
+    constants: BodyConstants
+    modes: int
+    settings: NonlinearSettings
+    theta0: float
+    t_end: float
+    dt_out: float
+    torque_limit: float
+    gain_resolution: int
+
+
+@dataclass(frozen=True)
+class RecoveryChunkSpec:
+    """One recovery-basin job: points [start, stop) of one Fig. 5 panel's map."""
+
+    gains: str
+    pair: Pair
+    tau_b: float
+    tau_e: float
+    chunk: int
+    start: int
+    stop: int
+    resolution: int
+    torque_limits: tuple[float, ...]
+    constants: BodyConstants
+    modes: int
+    settings: NonlinearSettings
+    horizon: float
+    scan_points: int
+    tol: float
+    refine: int
+    reference_lean: float
+    step_check_points: int
+
+
+@dataclass(frozen=True)
+class RecoveryAggregateSpec:
+    """``recovery.nc``: the panels (gains, pair, τ_b, τ_e), axes and settings."""
+
+    panels: tuple[tuple[str, Pair, float, float], ...]
+    torque_limits: tuple[float, ...]
+    resolution: int
+    constants: BodyConstants
+    settings: NonlinearSettings
+    horizon: float
+    scan_points: int
+    tol: float
+    refine: int
+    reference_lean: float
 
 
 @dataclass(frozen=True)

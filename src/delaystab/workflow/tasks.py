@@ -31,6 +31,14 @@ from ..study.aggregate import (
 from ..study.areamap import chunk_attrs, chunk_fields, compute_chunk
 from ..study.charts import exoskeleton_panel, pendulum_chart, reflex_chart
 from ..study.health import exceeded
+from ..study.recovery import (
+    RECOVERY_HEADER,
+    BasinSettings,
+    aggregate_recovery,
+    recovery_chunk,
+    recovery_rows,
+)
+from ..study.sway import ModelOptions, sway_dataset
 from ..study.tables import (
     CONVERGENCE_HEADER,
     TABLE1_HEADER,
@@ -38,14 +46,19 @@ from ..study.tables import (
     table1_rows,
 )
 from ..study.tau_e_max import TAU_E_MAX_HEADER, tau_e_max_dataset, tau_e_max_rows
+from ..timedomain.recovery import OUTCOMES, Criteria
 from .specs import (
     AggregateSpec,
     AreaMapChunkSpec,
     ConvergenceSpec,
     FigureSpec,
+    NonlinearSettings,
     PanelChartSpec,
     PendulumChartSpec,
+    RecoveryAggregateSpec,
+    RecoveryChunkSpec,
     ReflexChartSpec,
+    SwaySpec,
     TauEMaxSpec,
     from_params,
 )
@@ -56,6 +69,9 @@ __all__ = [
     "run_chart",
     "run_convergence",
     "run_figure",
+    "run_recovery_aggregate",
+    "run_recovery_chunk",
+    "run_sway",
     "run_table1",
     "run_table_tau_e_max",
     "run_tau_e_max",
@@ -260,6 +276,120 @@ def run_convergence(params: Mapping[str, Any], out) -> None:
     spec = from_params(ConvergenceSpec, params)
     dde = reflex_model(spec.pair[0], spec.pair[1], spec.tau_b, spec.constants)
     write_csv(out, CONVERGENCE_HEADER, convergence_rows(dde, spec.modes))
+
+
+# --------------------------------------------------------------- nonlinear
+#: Spec fields of the basin search (all but the first also go to BasinSettings).
+_BASIN_KEYS = ("horizon", "scan_points", "tol", "refine", "reference_lean")
+
+
+def _criteria(s: NonlinearSettings, horizon: float) -> Criteria:
+    return Criteria(s.theta_fall, horizon, s.window, s.decision_margin)
+
+
+def _options(s: NonlinearSettings) -> ModelOptions:
+    return ModelOptions(s.velocity_model, s.gravity)
+
+
+def run_sway(params: Mapping[str, Any], out) -> None:
+    """Rule ``sway``: the sway after a lean at one Fig. 4/5 panel's settings."""
+    spec = from_params(SwaySpec, params)
+    t0 = time.perf_counter()
+    ds = sway_dataset(
+        spec.name,
+        spec.gains,
+        spec.pair,
+        spec.tau_b,
+        spec.tau_e,
+        constants=spec.constants,
+        options=_options(spec.settings),
+        theta0=spec.theta0,
+        t_end=spec.t_end,
+        dt_out=spec.dt_out,
+        max_step=spec.settings.max_step,
+        criteria=_criteria(spec.settings, spec.t_end),
+        torque_limit=spec.torque_limit,
+        gain_resolution=spec.gain_resolution,
+        modes=spec.modes,
+        config=_provenance(spec),
+    )
+    for case, o, ol in zip(
+        ds.case.values, ds.outcome.values, ds.outcome_linear.values, strict=True
+    ):
+        log.info("%s %s: %s (linear: %s)", spec.name, case, OUTCOMES[o], OUTCOMES[ol])
+    write_netcdf(ds, out)
+    log.info("wrote %s in %.1f s", out, time.perf_counter() - t0)
+
+
+def _chunk_of(spec: RecoveryChunkSpec) -> tuple:
+    return spec.gains, spec.chunk, spec.start, spec.stop
+
+
+def run_recovery_chunk(params: Mapping[str, Any], out) -> None:
+    """Rule ``recovery_chunk``: the basins of one chunk of a Fig. 5 panel's map."""
+    spec = from_params(RecoveryChunkSpec, params)
+    t0 = time.perf_counter()
+    log.info("recovery %s chunk %d: points %d..%d", *_chunk_of(spec))
+    ds = recovery_chunk(
+        spec.gains,
+        spec.pair,
+        spec.tau_b,
+        spec.tau_e,
+        chunk=spec.chunk,
+        start=spec.start,
+        stop=spec.stop,
+        resolution=spec.resolution,
+        torque_limits=spec.torque_limits,
+        constants=spec.constants,
+        options=_options(spec.settings),
+        criteria=_criteria(spec.settings, spec.horizon),
+        settings=BasinSettings(
+            **{k: getattr(spec, k) for k in _BASIN_KEYS[1:]},
+            max_step=spec.settings.max_step,
+            step_check_points=spec.step_check_points,
+        ),
+        modes=spec.modes,
+        config=_provenance(spec),
+    )
+    log.info(
+        "step %.4g s; half-step check: %d of %d points changed; %.1f s",
+        ds.attrs["step"],
+        ds.attrs["step_check_changed"],
+        ds.attrs["step_check_points"],
+        time.perf_counter() - t0,
+    )
+    write_netcdf(ds, out)
+
+
+def run_recovery_aggregate(
+    params: Mapping[str, Any], chunks: Mapping[str, Sequence[str]], out_nc, out_csv
+) -> xr.Dataset:
+    """Rule ``aggregate_recovery``: ``recovery.nc`` and its summary table."""
+    spec = from_params(RecoveryAggregateSpec, params)
+    ds = aggregate_recovery(
+        chunks,
+        spec.panels,
+        torque_limits=spec.torque_limits,
+        resolution=spec.resolution,
+        constants=spec.constants,
+        attributes={
+            **dataclasses.asdict(spec.settings),
+            **{k: getattr(spec, k) for k in _BASIN_KEYS},
+            "torque_limit_comment": "inf: no torque limit (the paper's exoskeleton)",
+        },
+        config=_provenance(spec),
+    )
+    if ds.attrs["step_check_changed"]:
+        msg = (
+            f"WARNING recovery: {ds.attrs['step_check_changed']} of "
+            f"{ds.attrs['step_check_points']} rechecked basins changed with half "
+            "the step; lower nonlinear.max_step"
+        )
+        log.warning(msg)
+        print(msg, flush=True)
+    write_netcdf(ds, out_nc)
+    write_csv(out_csv, RECOVERY_HEADER, recovery_rows(ds))
+    return ds
 
 
 # ----------------------------------------------------------------- figures
