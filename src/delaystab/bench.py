@@ -13,8 +13,10 @@ from .geometry.regions import exoskeleton_model, exoskeleton_region, stable_regi
 from .model.models import assisted_model
 from .spectrum.galerkin import DEFAULT_MODES, galerkin_eigenvalues
 from .spectrum.rightmost import rightmost, rightmost_loop
+from .timedomain.model import Gains, NonlinearModel
+from .timedomain.simulate import simulate
 
-__all__ = ["benchmark_area", "benchmark_chart"]
+__all__ = ["benchmark_area", "benchmark_chart", "benchmark_simulation"]
 
 
 def _best_time(func: Callable[[], object], repeat: int) -> tuple[float, object]:
@@ -177,3 +179,49 @@ def benchmark_area(
     out["grid_n_for_1e-5"] = round(float(n5))
     out["speedup_at_1e-5"] = round(float(dt * (n5 / n) ** 2 / t_exact))
     return out
+
+
+def benchmark_simulation(
+    trajectories: int = 2000,
+    t_end: float = 30.0,
+    max_step: float = 0.005,
+    *,
+    threads: int | None = 1,
+    seed: int = 0,
+) -> dict[str, float]:
+    """Trajectories per second of :func:`delaystab.timedomain.simulate`.
+
+    ``trajectories`` trajectories of the nonlinear model at P1 (K̄pb = 1.8,
+    K̄db = 1.0, τ_b = 0.2 s) with an exoskeleton (τ_e = 0.1 s, torque limit
+    20 N·m) at random gains K_pe ∈ [0, 900], K_de ∈ [0, 600] (the Fig. 5(a)
+    window), from a held lean of 0.05 rad, over ``t_end`` s, summaries only (no
+    time series). Also a single trajectory, whose time is the per-step overhead.
+    Trajectories that fall are dropped from the batch, as in the basin search.
+    """
+    rng = np.random.default_rng(seed)
+    model = NonlinearModel(0.2, 0.1)
+    gains = Gains(
+        1.8,
+        1.0,
+        rng.uniform(0, 900, trajectories),
+        rng.uniform(0, 600, trajectories),
+        20.0,
+    )
+    kw = {"t_end": t_end, "max_step": max_step, "theta_fall": 0.14}
+    with threadpool_limits(limits=threads):
+        simulate(model, gains[:8], 0.05, t_end=1.0, max_step=max_step)  # warm-up
+        t_batch, sim = _best_time(lambda: simulate(model, gains, 0.05, **kw), 1)
+        t_one, _ = _best_time(lambda: simulate(model, gains[:1], 0.05, **kw), 1)
+    steps = round(t_end / sim.step)
+    return {
+        "trajectories": int(trajectories),
+        "t_end_s": float(t_end),
+        "step_s": float(sim.step),
+        "threads": -1 if threads is None else int(threads),
+        "fell": int(sim.fell.sum()),
+        "seconds": round(t_batch, 3),
+        "trajectories_per_s": round(trajectories / t_batch, 1),
+        "trajectory_steps_per_s": round(trajectories * steps / t_batch),
+        "single_trajectory_seconds": round(t_one, 3),
+        "per_step_overhead_us": round(1e6 * t_one / steps, 1),
+    }

@@ -17,7 +17,18 @@ from .conftest import ROOT, TINY, copy_workflow, planned_rules, snakemake
 
 pytestmark = pytest.mark.workflow
 
-FIGURES = ("fig2", "fig3", "fig4", "fig5", "fig6", "fig7", "tau_e_max")
+FIGURES = (
+    "fig2",
+    "fig3",
+    "fig4",
+    "fig5",
+    "fig6",
+    "fig7",
+    "tau_e_max",
+    "sway4",
+    "sway5",
+    "recovery",
+)
 
 
 def test_lint_finds_nothing():
@@ -31,7 +42,8 @@ def test_dry_run_of_the_default_config_plans_every_output(tmp_path):
     out = snakemake(wd, "-n", "--quiet", "rules")
     planned = planned_rules(out.stdout + out.stderr)
     # 15 x 15 delays in chunks of 75 for 4 gain sets: 3 chunks each; 8 charts
-    # (fig2, fig3b, 3 + 3 panels); tau_e* for 4 gain sets; 7 figures
+    # (fig2, fig3b, 3 + 3 panels); tau_e* for 4 gain sets; 10 figures; a sway job
+    # per Fig. 4/5 and one recovery job per Fig. 5 panel (2 x 15 x 15 points)
     assert planned == {
         "area_map_chunk": 12,
         "aggregate_areas": 1,
@@ -47,9 +59,33 @@ def test_dry_run_of_the_default_config_plans_every_output(tmp_path):
         "figure_6": 1,
         "figure_7": 1,
         "figure_tau_e_max": 1,
+        "sway": 2,
+        "recovery_chunk": 3,
+        "aggregate_recovery": 1,
+        "figure_sway4": 1,
+        "figure_sway5": 1,
+        "figure_recovery": 1,
         "all": 1,
     }
     assert not (wd / "results").exists()
+
+
+def test_dry_run_with_the_nonlinear_model_off_plans_no_nonlinear_job(tmp_path):
+    wd = copy_workflow(tmp_path / "repo")
+    off = tmp_path / "off.yaml"
+    off.write_text("nonlinear:\n  enabled: false\n")
+    out = snakemake(wd, "-n", "--quiet", "rules", "--configfile", str(off))
+    planned = planned_rules(out.stdout + out.stderr)
+    assert planned["area_map_chunk"] == 12
+    nonlinear = {
+        "sway",
+        "recovery_chunk",
+        "aggregate_recovery",
+        "figure_sway4",
+        "figure_sway5",
+        "figure_recovery",
+    }
+    assert not nonlinear & set(planned)
 
 
 def test_tiny_run_produces_the_areas_contract(tiny_run):
@@ -163,6 +199,39 @@ def test_every_figure_and_table_is_there(tiny_run):
     with open(tiny_run / "results" / "tables" / "tau_e_max.csv") as fh:
         (row,) = list(csv.DictReader(fh))
     assert 0.0705 <= float(row["tau_e_max_s"]) <= 0.0725
+
+
+def test_tiny_run_produces_the_recovery_contract(tiny_run):
+    res = tiny_run / "results"
+    with xr.open_dataset(res / "recovery.nc") as ds:
+        assert ds.basin.dims == ("gains", "torque_limit", "Kpe", "Kde")
+        assert list(ds.gains.values) == ["P1", "P2", "P3"]
+        assert ds.basin.shape == (3, 2, 3, 3)
+        assert np.isinf(ds.torque_limit.values[0]) and ds.torque_limit.values[1] == 20
+        for name in (*ds.data_vars, *ds.coords):
+            assert {"long_name", "units"} <= set(ds[name].attrs), name
+        assert ds.outcome_at_lean.attrs["flag_meanings"].split()[0] == "recovers"
+        for key in ("git_commit", "config_sha256", "history", "theta_fall"):
+            assert key in ds.attrs
+        assert ds.attrs["horizon"] == 6.0 and ds.attrs["step_check_changed"] == 0
+        # every basin is decided or flagged; a decided one lies in [0, theta_fall]
+        status = ds.basin_status.values
+        assert set(np.unique(status)) <= {0, 1, 2}
+        b = ds.basin.values[status == 0]
+        assert np.all((b >= 0) & (b <= 0.14))
+        # the window is the Fig. 5 chart's: its axis ends match the chart file
+        with xr.open_dataset(res / "charts" / "fig5a.nc") as chart:
+            assert ds.Kpe_grid.values[0, -1] == pytest.approx(float(chart.Kpe[-1]))
+    rows = list(csv.DictReader(open(res / "tables" / "recovery.csv")))
+    assert len(rows) == 6 and {r["gains"] for r in rows} == {"P1", "P2", "P3"}
+    with xr.open_dataset(res / "sway" / "fig5.nc") as sway:
+        assert sway.theta.dims == ("panel", "case", "time")
+        assert list(sway.panel.values) == ["fig5a", "fig5b", "fig5c"]
+        assert list(sway.case.values) == ["unassisted", "assisted"]
+        assert np.all(sway.theta.values[:, :, 0] == 0.05)
+        # the assisted gains are linearly stable, P1-P3 unassisted are not
+        alpha = sway.spectral_abscissa.values
+        assert np.all(alpha[:, 1] < 0) and np.all(alpha[:, 0] > 0)
 
 
 def test_a_config_changing_only_tau_e_runs(tmp_path):

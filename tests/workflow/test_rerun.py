@@ -21,14 +21,20 @@ FIGURES = {
     "figure_6",
     "figure_7",
     "figure_tau_e_max",
+    "figure_sway4",
+    "figure_sway5",
+    "figure_recovery",
 }
+SWAY = {"sway", "figure_sway4", "figure_sway5"}
+RECOVERY = {"recovery_chunk", "aggregate_recovery", "figure_recovery"}
 
 # (yaml overlay on tiny.yaml, rules that must rerun); `all` always reruns when
 # anything does.
 RERUNS = [
     ("figures:\n  dpi: 81\n", FIGURES),
     # P2 is shown by its area map, the aggregate, chart fig5b, the Fig. 3b points
-    # and its tau_e* job; not by fig2, Fig. 4 (P0), Fig. 6 (P0) or the tables
+    # and its tau_e* job, the sway and recovery map of panel fig5b; not by fig2,
+    # Fig. 4 (P0), Fig. 6 (P0) or the tables
     (
         "reflex_gains:\n  P2: [3.4, 1.6]\n",
         {
@@ -41,11 +47,15 @@ RERUNS = [
             "figure_5",
             "figure_7",
             "figure_tau_e_max",
+            "sway",
+            "figure_sway5",
+            *RECOVERY,
         },
     ),
+    # the recovery figure draws the linear boundary from the Fig. 5 charts
     (
         "charts:\n  resolution: 21\n",
-        {"chart", "figure_2", "figure_3", "figure_4", "figure_5"},
+        {"chart", "figure_2", "figure_3", "figure_4", "figure_5", "figure_recovery"},
     ),
     ("health:\n  max_area_disagreement: 0.05\n", {"aggregate_areas", "figure_7"}),
     (
@@ -63,9 +73,19 @@ RERUNS = [
             "table_tau_e_max",
             "table_convergence",
             *(FIGURES - {"figure_2"}),
+            *SWAY,
+            *RECOVERY,
         },
     ),
     ("figures:\n  formats: [png]\n", set()),
+    # the nonlinear keys rerun only the nonlinear jobs that use them
+    ("nonlinear:\n  basin:\n    resolution: 4\n", RECOVERY),
+    ("nonlinear:\n  basin:\n    torque_limits: [null, 25]\n", RECOVERY),
+    ("nonlinear:\n  horizon: 5\n", RECOVERY),
+    ("nonlinear:\n  sway:\n    t_end: 2.5\n", SWAY),
+    ("nonlinear:\n  theta_fall: 0.13\n", SWAY | RECOVERY),
+    ("nonlinear:\n  gravity: sin\n", SWAY | RECOVERY),
+    ("nonlinear:\n  enabled: false\n", set()),
 ]
 
 

@@ -13,3 +13,15 @@ tau_e_max:
 figures:
   formats: [png, pdf]
   dpi: 80
+nonlinear:
+  horizon: 6
+  sway:
+    t_end: 3
+    gain_resolution: 9
+  basin:
+    resolution: 3
+    scan_points: 2
+    tol: 0.01
+    refine: 1
+    step_check_points: 2
+    chunk_size: 18

@@ -31,8 +31,8 @@ def tau_e_max_params(wildcards):
 
 
 def sway_params(wildcards):
-    """What one sway job depends on: its panel and the nonlinear keys."""
-    return to_params(PLAN.sway_spec(wildcards.panel))
+    """What one sway job depends on: its figure's panels and the nonlinear keys."""
+    return to_params(PLAN.sway_spec(wildcards.sway_fig))
 
 
 def recovery_chunk_params(wildcards):

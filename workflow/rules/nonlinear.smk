@@ -1,5 +1,5 @@
 # The nonlinear model in the time domain (docs/nonlinear.md): the sway after a
-# held lean at every Fig. 4/5 panel's settings, and recovery-basin maps over the
+# held lean at every Fig. 4/5 panel's settings (one job per figure), and recovery-basin maps over the
 # exoskeleton gains of every Fig. 5 panel, in chunks of (torque limit, Kpe, Kde)
 # points per job, then one aggregate. Nothing is planned with
 # nonlinear.enabled: false.
@@ -7,9 +7,9 @@
 
 rule sway:
     output:
-        "results/sway/{panel}.nc",
+        "results/sway/{sway_fig}.nc",
     log:
-        "logs/sway/{panel}.log",
+        "logs/sway/{sway_fig}.log",
     localrule: True
     conda:
         "../envs/delaystab.yaml"

@@ -32,6 +32,7 @@ __all__ = [
     "linspace",
     "nonnegative",
     "positive",
+    "positive_in",
 ]
 
 #: Largest Galerkin order accepted (the config's ``galerkin.modes`` maximum).
@@ -66,6 +67,19 @@ def positive(text: str) -> float:
     if value <= 0:
         raise argparse.ArgumentTypeError(f"must be > 0 s, got {text!r}")
     return value
+
+
+def positive_in(unit: str):
+    """An argument type: a finite number > 0 in ``unit`` (for the message)."""
+
+    def parse(text: str) -> float:
+        value = finite(text)
+        if value <= 0:
+            raise argparse.ArgumentTypeError(f"must be > 0 {unit}, got {text!r}")
+        return value
+
+    parse.__name__ = f"positive_{unit}"
+    return parse
 
 
 def nonnegative(text: str) -> float:

@@ -28,43 +28,45 @@ _LETTERS = "abcdefghijklmnopqrstuvwxyz"
 _CASE_COLOR = {"unassisted": "C3", "assisted": "C0"}
 
 
-def _outcome(ds: xr.Dataset, name: str, i: int) -> str:
+def _outcome(ds: xr.Dataset, name: str, p: int, i: int) -> str:
     meanings = ds[name].attrs["flag_meanings"].split()
-    return meanings[int(ds[name].values[i])]
+    return meanings[int(ds[name].values[p, i])]
 
 
-def _sway_panel(ax, ds: xr.Dataset, letter: str) -> None:
+def _sway_panel(ax, ds: xr.Dataset, p: int, letter: str) -> None:
     t = ds.time.values
     fall = float(ds.attrs["theta_fall"])
     for i, case in enumerate(ds.case.values):
         color = _CASE_COLOR.get(str(case), f"C{i}")
         if case == "assisted":
             what = (
-                f"assisted ($K_{{pe}}$ = {float(ds.Kpe[i]):.0f} N·m/rad, "
-                f"$K_{{de}}$ = {float(ds.Kde[i]):.0f} N·m·s/rad)"
+                f"assisted ($K_{{pe}}$ = {float(ds.Kpe[p, i]):.0f} N·m/rad, "
+                f"$K_{{de}}$ = {float(ds.Kde[p, i]):.0f} N·m·s/rad)"
             )
         else:
             what = "unassisted"
         ax.plot(
             t,
-            ds.theta.values[i],
+            ds.theta.values[p, i],
             color=color,
             lw=1.4,
-            label=f"{what}: nonlinear, {_outcome(ds, 'outcome', i)}",
+            label=f"{what}: nonlinear, {_outcome(ds, 'outcome', p, i)}",
         )
-        lin = np.where(
-            np.abs(ds.theta_linear.values[i]) <= 1.1 * fall,
-            ds.theta_linear.values[i],
-            np.nan,
-        )
+        lin = ds.theta_linear.values[p, i]
+        lin = np.where(np.abs(lin) <= 1.1 * fall, lin, np.nan)
         ax.plot(
             t,
             lin,
             color=color,
             lw=1.0,
             ls="--",
-            label=f"{what}: linear eq. 27, {_outcome(ds, 'outcome_linear', i)}",
+            label=f"{what}: linear eq. 27, {_outcome(ds, 'outcome_linear', p, i)}",
         )
+        fell = float(ds.fall_time.values[p, i])
+        if np.isfinite(fell):  # where the nonlinear trajectory passes the fall angle
+            k = np.flatnonzero(np.isfinite(ds.theta.values[p, i]))[-1]
+            side = np.sign(ds.theta.values[p, i][k]) or 1.0
+            ax.plot(fell, side * fall, "x", color=color, ms=7, mew=1.6)
     for sign in (1, -1):
         ax.axhline(sign * fall, color="0.5", lw=0.8, ls=":")
     ax.text(
@@ -81,35 +83,32 @@ def _sway_panel(ax, ds: xr.Dataset, letter: str) -> None:
     ax.set_xlim(t[0], t[-1])
     ax.set_xlabel(label("time"))
     ax.set_ylabel(label("theta"))
-    a = ds.attrs
     ax.set_title(
-        rf"({letter}) {a['gains']}: $\tau_b$ = {a['tau_b']:g} s, "
-        rf"$\tau_e$ = {a['tau_e']:g} s; $\theta_0$ = {a['theta0']:g} rad",
+        rf"({letter}) {ds.gains.values[p]}: $\tau_b$ = {float(ds.tau_b[p]):g} s, "
+        rf"$\tau_e$ = {float(ds.tau_e[p]):g} s",
         fontsize=10,
     )
-    ax.legend(loc="lower center", fontsize=6.5, framealpha=0.85)
+    ax.legend(
+        loc="upper center", bbox_to_anchor=(0.5, -0.16), fontsize=7, frameon=False
+    )
 
 
-def sway(sway: Sequence[str], suptitle: str) -> Figure:
+def sway(sway: str, suptitle: str) -> Figure:
     """Sway figures: θ(t) of the nonlinear model beside the linear prediction.
 
-    One panel per file of ``sway`` (a Fig. 4/5 panel's settings): unassisted and
-    assisted, nonlinear (solid) and linearized (dashed, eq. 27), with the fall
-    angle; each curve's label gives its outcome.
+    One panel per panel of the file ``sway`` (a figure's panels' settings):
+    unassisted and assisted, nonlinear (solid) and linearized (dashed, eq. 27),
+    with the fall angle (×: where a nonlinear trajectory passes it); each curve's
+    label gives its outcome.
     """
-    data = []
-    for p in sway:
-        with xr.open_dataset(p, engine="h5netcdf") as ds:
-            data.append(ds.load())
+    with xr.open_dataset(sway, engine="h5netcdf") as f:
+        ds = f.load()
+    n = ds.sizes["panel"]
     fig, axes = plt.subplots(
-        1,
-        len(data),
-        figsize=(5.4 * len(data), 4.6),
-        squeeze=False,
-        layout="constrained",
+        1, n, figsize=(5.4 * n, 4.6), squeeze=False, layout="constrained"
     )
-    for ax, ds, letter in zip(axes[0], data, _LETTERS, strict=False):
-        _sway_panel(ax, ds, letter)
+    for p, (ax, letter) in enumerate(zip(axes[0], _LETTERS, strict=False)):
+        _sway_panel(ax, ds, p, letter)
     fig.suptitle(suptitle)
     return fig
 
@@ -156,7 +155,7 @@ def recovery(recovery: str, charts: Sequence[str]) -> Figure:
             ax.pcolormesh(x, y, odd.T, cmap=grey, shading="nearest", rasterized=True)
             cyc = np.isfinite(ds.cycle_amplitude.values[g, j])
             X, Y = np.meshgrid(x, y, indexing="ij")
-            ax.plot(X[cyc], Y[cyc], ".", color="w", ms=3, mec="k", mew=0.3)
+            ax.plot(X[cyc], Y[cyc], "o", color="w", ms=4, mec="k", mew=0.8)
             ax.plot(bx, by, color="k", lw=1.3)
             ax.set_xlim(x[0], x[-1])
             ax.set_ylim(y[0], y[-1])
@@ -175,7 +174,17 @@ def recovery(recovery: str, charts: Sequence[str]) -> Figure:
     handles = [
         Line2D([], [], color="k", lw=1.3, label="linear stability boundary (eq. 27)"),
         Patch(color="0.72", label="basin non-monotone or undecided"),
-        Line2D([], [], ls="", marker=".", color="w", mec="k", label="limit cycle"),
+        Line2D(
+            [],
+            [],
+            ls="",
+            marker="o",
+            color="w",
+            mec="k",
+            ms=4,
+            mew=0.8,
+            label="settles on a limit cycle",
+        ),
     ]
     fig.legend(handles=handles, loc="outside lower center", ncols=3, fontsize=8)
     fig.suptitle(

@@ -64,6 +64,7 @@ def recovery_chunk_file(gains: str, k: int) -> str:
     return f"recovery/{gains}/chunk_{chunk_id(k)}.nc"
 
 
-def sway_file(panel: str) -> str:
-    """The sway after a lean at the settings of chart ``panel`` (``fig4a``, ...)."""
-    return f"sway/{panel}.nc"
+def sway_file(figure: str) -> str:
+    """The sway after a lean at the settings of every panel of ``figure``
+    (``fig4``, ``fig5``)."""
+    return f"sway/{figure}.nc"

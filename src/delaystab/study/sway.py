@@ -26,7 +26,14 @@ from ..timedomain.model import Gains, NonlinearModel
 from ..timedomain.recovery import OUTCOMES, Criteria, classify
 from ..timedomain.simulate import Simulation, simulate
 
-__all__ = ["ModelOptions", "most_damped_gains", "sway_dataset", "trajectory_dataset"]
+__all__ = [
+    "ModelOptions",
+    "SwayPanel",
+    "SwaySettings",
+    "most_damped_gains",
+    "sway_dataset",
+    "trajectory_dataset",
+]
 
 #: Attributes that describe an outcome code variable (CF flags).
 OUTCOME_FLAGS = {
@@ -83,147 +90,159 @@ def _run(model, gains, theta0, criteria, *, t_end, dt_out, max_step) -> Simulati
     )
 
 
-def sway_dataset(
-    name: str,
-    gains: str,
-    pair: Sequence[float],
-    tau_b: float,
-    tau_e: float,
-    *,
-    constants: BodyConstants,
-    options: ModelOptions,
-    theta0: float,
-    t_end: float,
-    dt_out: float,
-    max_step: float,
-    criteria: Criteria,
-    torque_limit: float,
-    gain_resolution: int,
-    modes: int,
-    config: Mapping[str, Any] | None = None,
-) -> xr.Dataset:
-    """The sway dataset of one panel: dims ``case`` (unassisted, assisted), ``time``.
+@dataclass(frozen=True)
+class SwayPanel:
+    """A Fig. 4/5 panel: its chart name, gain set and delays."""
 
-    ``criteria.horizon`` must equal ``t_end`` (the outcomes are over the run).
-    Variables: ``theta``, ``theta_dot``, ``activation``, ``exo_torque`` (nonlinear)
-    and ``theta_linear`` over (case, time); ``outcome``, ``outcome_linear``,
-    ``fall_time``, ``Kpe``, ``Kde``, ``spectral_abscissa`` per case.
-    """
+    name: str
+    gains: str
+    pair: tuple[float, float]
+    tau_b: float
+    tau_e: float
+
+
+@dataclass(frozen=True)
+class SwaySettings:
+    """What every panel's sway shares (the ``nonlinear.sway`` keys and model)."""
+
+    constants: BodyConstants
+    options: ModelOptions
+    theta0: float
+    t_end: float
+    dt_out: float
+    max_step: float
+    torque_limit: float
+    gain_resolution: int
+    modes: int
+
+
+def _panel(p: SwayPanel, s: SwaySettings, criteria: Criteria) -> dict[str, Any]:
+    """One panel's trajectories (unassisted, assisted; nonlinear and linear)."""
     kpe, kde, alpha = most_damped_gains(
-        pair, tau_b, tau_e, constants=constants, resolution=gain_resolution, modes=modes
+        p.pair,
+        p.tau_b,
+        p.tau_e,
+        constants=s.constants,
+        resolution=s.gain_resolution,
+        modes=s.modes,
     )
-    alpha0 = float(
-        rightmost(
-            assisted_model(*pair, tau_b, constants=constants), modes
-        ).spectral_abscissa
-    )
-    cases = (
-        (None, Gains(*pair)),
-        (tau_e, Gains(*pair, kpe, kde, torque_limit)),
-    )
-    runs = {"nonlinear": [], "linear": []}
-    kw = {"t_end": t_end, "dt_out": dt_out, "max_step": max_step}
-    for te, g in cases:
+    reflex = assisted_model(*p.pair, p.tau_b, constants=s.constants)
+    alpha0 = float(rightmost(reflex, s.modes).spectral_abscissa)
+    kw = {"t_end": s.t_end, "dt_out": s.dt_out, "max_step": s.max_step}
+    out: dict[str, list] = {k: [] for k in ("nl", "li")}
+    for te, g in (
+        (None, Gains(*p.pair)),
+        (p.tau_e, Gains(*p.pair, kpe, kde, s.torque_limit)),
+    ):
         nl = NonlinearModel(
-            tau_b, te, options.velocity_model, options.gravity, constants=constants
+            p.tau_b,
+            te,
+            s.options.velocity_model,
+            s.options.gravity,
+            constants=s.constants,
         )
-        lin = NonlinearModel(tau_b, te, linear=True, constants=constants)
-        runs["nonlinear"].append(_run(nl, g, theta0, criteria, **kw))
+        lin = NonlinearModel(p.tau_b, te, linear=True, constants=s.constants)
+        out["nl"].append(_run(nl, g, s.theta0, criteria, **kw))
         g_lin = Gains(g.Kpb_bar, g.Kdb_bar, g.Kpe, g.Kde)
-        runs["linear"].append(_run(lin, g_lin, theta0, criteria, **kw))
-    nl, li = runs["nonlinear"], runs["linear"]
-    time = nl[0].time
+        out["li"].append(_run(lin, g_lin, s.theta0, criteria, **kw))
+    nl, li = out["nl"], out["li"]
 
     def stack(field, sims):
-        return np.stack([getattr(s, field) for s in sims])
+        return np.stack([getattr(x, field) for x in sims])
 
     def outcome(sims):
-        return np.array([classify(s, theta0, criteria) for s in sims], dtype=np.int8)
+        return np.array([classify(x, s.theta0, criteria) for x in sims], np.int8)
 
-    dims = ("case", "time")
-    ds = xr.Dataset(
-        {
-            "theta": (dims, stack("theta", nl), attrs("theta")),
-            "theta_dot": (dims, stack("omega", nl), attrs("theta_dot")),
-            "activation": (dims, stack("u", nl), attrs("activation")),
-            "exo_torque": (dims, stack("torque", nl), attrs("exo_torque")),
-            "theta_linear": (dims, stack("theta", li), attrs("theta_linear")),
-            "outcome": ("case", outcome(nl), attrs("outcome", **OUTCOME_FLAGS)),
-            "outcome_linear": (
-                "case",
-                outcome(li),
-                attrs("outcome_linear", **OUTCOME_FLAGS),
-            ),
-            "fall_time": ("case", stack("fall_time", nl), attrs("fall_time")),
-            "Kpe": ("case", [0.0, kpe], attrs("Kpe")),
-            "Kde": ("case", [0.0, kde], attrs("Kde")),
-            "spectral_abscissa": (
-                "case",
-                [alpha0, alpha],
-                attrs("spectral_abscissa"),
-            ),
-        },
-        coords={
-            "case": ("case", ["unassisted", "assisted"], attrs("case")),
-            "time": ("time", time, attrs("time")),
-        },
-        attrs=_sway_attrs(
-            name,
-            gains,
-            pair,
-            tau_b,
-            tau_e,
-            theta0,
-            torque_limit,
-            nl[0].step,
-            nl[1].step,
-            options,
-            criteria,
-            modes,
-            config,
-        ),
-    )
-    return ds
-
-
-def _sway_attrs(
-    name,
-    gains,
-    pair,
-    tau_b,
-    tau_e,
-    theta0,
-    torque_limit,
-    step0,
-    step1,
-    options,
-    criteria,
-    modes,
-    config,
-) -> dict[str, Any]:
     return {
-        "title": "Sway after a held lean: nonlinear model and linear prediction",
-        "model": "nonlinear model, Sharafi & Uchida (2023) eqs. 17-22 with an "
-        "exoskeleton; linear prediction: eq. 27 (docs/nonlinear.md)",
-        "chart": name,
-        "gains": gains,
-        "Kpb_bar": float(pair[0]),
-        "Kdb_bar": float(pair[1]),
-        "tau_b": float(tau_b),
-        "tau_e": float(tau_e),
-        "theta0": float(theta0),
-        "torque_limit": float(torque_limit),
-        "velocity_model": options.velocity_model,
-        "gravity": options.gravity,
-        "theta_fall": criteria.theta_fall,
-        "window": criteria.window,
-        "decision_margin": criteria.margin,
-        "step_unassisted": step0,
-        "step_assisted": step1,
-        "assisted_gains": "the most damped grid point of the chart window (eq. 27)",
-        "Conventions": "CF-1.10",
-        **provenance_attrs(modes=modes, config=config, what=f"sway {name}"),
+        "time": nl[0].time,
+        "theta": stack("theta", nl),
+        "theta_dot": stack("omega", nl),
+        "activation": stack("u", nl),
+        "exo_torque": stack("torque", nl),
+        "theta_linear": stack("theta", li),
+        "outcome": outcome(nl),
+        "outcome_linear": outcome(li),
+        "fall_time": stack("fall_time", nl),
+        "Kpe": np.array([0.0, kpe]),
+        "Kde": np.array([0.0, kde]),
+        "spectral_abscissa": np.array([alpha0, alpha]),
+        "step": nl[1].step,
     }
+
+
+def sway_dataset(
+    figure: str,
+    panels: Sequence[SwayPanel],
+    settings: SwaySettings,
+    criteria: Criteria,
+    config: Mapping[str, Any] | None = None,
+) -> xr.Dataset:
+    """The sway of every panel of a figure: dims ``panel``, ``case``, ``time``.
+
+    ``criteria.horizon`` is ``settings.t_end`` (the outcomes are over the run).
+    Variables: ``theta``, ``theta_dot``, ``activation``, ``exo_torque``
+    (nonlinear) and ``theta_linear`` over (panel, case, time); ``outcome``,
+    ``outcome_linear``, ``fall_time``, ``Kpe``, ``Kde`` and the linear
+    ``spectral_abscissa`` over (panel, case); the panels' gain sets and delays
+    as coordinates.
+    """
+    data = [_panel(p, settings, criteria) for p in panels]
+
+    def stack(key):
+        return np.stack([d[key] for d in data])
+
+    three, two = ("panel", "case", "time"), ("panel", "case")
+    flags = {
+        "flag_values": OUTCOME_FLAGS["flag_values"],
+        "flag_meanings": OUTCOME_FLAGS["flag_meanings"],
+    }
+    variables = {
+        k: (three, stack(k), attrs(k))
+        for k in ("theta", "theta_dot", "activation", "exo_torque", "theta_linear")
+    }
+    variables.update(
+        {k: (two, stack(k), attrs(k, **flags)) for k in ("outcome", "outcome_linear")}
+    )
+    variables.update(
+        {
+            k: (two, stack(k), attrs(k))
+            for k in ("fall_time", "Kpe", "Kde", "spectral_abscissa")
+        }
+    )
+    per_panel = {
+        "gains": ("panel", [p.gains for p in panels], attrs("gains")),
+        "Kpb_bar": ("panel", [p.pair[0] for p in panels], attrs("Kpb_bar")),
+        "Kdb_bar": ("panel", [p.pair[1] for p in panels], attrs("Kdb_bar")),
+        "tau_b": ("panel", [p.tau_b for p in panels], attrs("tau_b")),
+        "tau_e": ("panel", [p.tau_e for p in panels], attrs("tau_e")),
+        "step": ("panel", [d["step"] for d in data], attrs("step")),
+    }
+    s = settings
+    return xr.Dataset(
+        variables,
+        coords={
+            "panel": ("panel", [p.name for p in panels], attrs("panel")),
+            "case": ("case", ["unassisted", "assisted"], attrs("case")),
+            "time": ("time", data[0]["time"], attrs("time")),
+            **per_panel,
+        },
+        attrs={
+            "title": "Sway after a held lean: nonlinear model and linear prediction",
+            "model": "nonlinear model, Sharafi & Uchida (2023) eqs. 17-22 with an "
+            "exoskeleton; linear prediction: eq. 27 (docs/nonlinear.md)",
+            "figure": figure,
+            "theta0": s.theta0,
+            "torque_limit": s.torque_limit,
+            "velocity_model": s.options.velocity_model,
+            "gravity": s.options.gravity,
+            "theta_fall": criteria.theta_fall,
+            "window": criteria.window,
+            "decision_margin": criteria.margin,
+            "assisted_gains": "the most damped grid point of the chart window (eq. 27)",
+            "Conventions": "CF-1.10",
+            **provenance_attrs(modes=s.modes, config=config, what=f"sway {figure}"),
+        },
+    )
 
 
 def trajectory_dataset(

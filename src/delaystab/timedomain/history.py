@@ -27,6 +27,9 @@ __all__ = ["Batch", "DelayedInputs"]
 THETA, OMEGA, ACC_RIGHT, ACC_LEFT = range(4)
 
 
+_PREV = ("prev_abs", "prev_th", "prev_om")
+
+
 class Batch:
     """The active trajectories: parameters, state, ring buffer, running maxima.
 
@@ -53,6 +56,7 @@ class Batch:
         self.max_abs = np.zeros(b)
         self.peak = np.zeros(b)  # largest |theta| where it does not decrease
         self.prev_abs = np.full(b, np.inf)
+        self.prev_th, self.prev_om = self.th, self.om  # the last observed state
         self.win = np.zeros(b)
         self.ring = np.zeros((4, depth, b))
 
@@ -86,7 +90,7 @@ class Batch:
 
     def keep(self, mask: np.ndarray) -> None:
         """Keep only the trajectories where ``mask`` is true."""
-        for name in (*self.FIELDS, "alive", "max_abs", "peak", "prev_abs", "win"):
+        for name in (*self.FIELDS, "alive", "max_abs", "peak", "win", *_PREV):
             setattr(self, name, getattr(self, name)[mask])
         self.ring = np.ascontiguousarray(self.ring[:, :, mask])
 

@@ -348,17 +348,20 @@ class _Recorder:
         np.maximum(bt.max_abs, a, out=bt.max_abs)
         new = (a > theta_fall) & (bt.alive > 0)
         if np.any(new):
-            prev = bt.prev_abs[new]
-            frac = np.where(
-                np.isfinite(prev),
-                np.clip((theta_fall - prev) / (a[new] - prev), 0.0, 1.0),
-                1.0,
+            dt = t - self.t_prev
+            frac = _crossing(
+                bt.prev_th[new],
+                bt.prev_om[new] * dt,
+                bt.th[new],
+                bt.om[new] * dt,
+                theta_fall,
             )
-            self.fall[bt.idx[new]] = t - (1.0 - frac) * (t - self.t_prev)
+            self.fall[bt.idx[new]] = self.t_prev + frac * dt
             bt.alive[new] = 0.0
         rising = a >= bt.prev_abs
         np.maximum(bt.peak, a * rising, out=bt.peak)
         bt.prev_abs = a
+        bt.prev_th, bt.prev_om = bt.th, bt.om
         self.t_prev = t
         q = t / self.h
         n = round(q)
@@ -415,3 +418,24 @@ class _Recorder:
             tail_time=tail_time,
             tail_theta=tail_theta,
         )
+
+
+def _crossing(y0, d0, y1, d1, level: float, iterations: int = 40) -> np.ndarray:
+    """First s in [0, 1] where the cubic Hermite interpolant of a step (values
+    ``y0``, ``y1``, derivatives times the step ``d0``, ``d1``) reaches ``|y| =
+    level`` (bisection; |y1| > level). A lean already beyond it gives 0."""
+    sign = np.sign(y1)
+
+    def f(s):
+        h00, h10 = (1 + 2 * s) * (1 - s) ** 2, s * (1 - s) ** 2
+        h01, h11 = s * s * (3 - 2 * s), s * s * (s - 1)
+        return sign * (h00 * y0 + h10 * d0 + h01 * y1 + h11 * d1) - level
+
+    lo, hi = np.zeros_like(y1), np.ones_like(y1)
+    start = f(lo) >= 0
+    for _ in range(iterations):
+        mid = 0.5 * (lo + hi)
+        above = f(mid) >= 0
+        hi = np.where(above, mid, hi)
+        lo = np.where(above, lo, mid)
+    return np.where(start, 0.0, hi)

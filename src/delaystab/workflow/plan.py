@@ -107,8 +107,8 @@ class Plan(NonlinearSpecs):
         self.charts = ["fig2", "fig3b", *self.panels]
         self.nonlinear = config["nonlinear"]
         on = bool(self.nonlinear["enabled"])
-        #: Panels with a sway job; Fig. 5 panels with a recovery map, by gain set.
-        self.sway_panels = list(self.panels) if on else []
+        #: Figures with a sway job; Fig. 5 panels with a recovery map, by gain set.
+        self.sway_figures = ["fig4", "fig5"] if on else []
         self.basin_panels = {
             self.panels[c]["gains"]: c for c in self.panels if on and c[:4] == "fig5"
         }
@@ -138,7 +138,7 @@ class Plan(NonlinearSpecs):
             "gains": self.choice(sorted(set(self.gains) | set(self.tau_e_max_gains))),
             "chunk": self.choice(chunk_ids),
             "chart": self.choice(self.charts),
-            "panel": self.choice(self.sway_panels),
+            "sway_fig": self.choice(self.sway_figures),
             "basin_gains": self.choice(list(self.basin_panels)),
             "basin_chunk": self.choice(
                 [layout.chunk_id(k) for k in range(self.basin_chunks)]
@@ -179,10 +179,8 @@ class Plan(NonlinearSpecs):
         return [_results(layout.chunk_file(gains, k)) for k in ks]
 
     # --------------------------------------------------------- nonlinear files
-    def sway_files(self, prefix: str) -> list[str]:
-        return [
-            _results(layout.sway_file(c)) for c in self.sway_panels if c[:4] == prefix
-        ]
+    def sway_file(self, figure: str) -> str:
+        return _results(layout.sway_file(figure))
 
     def recovery_chunk_files(self) -> dict[str, list[str]]:
         return {
@@ -336,7 +334,7 @@ class Plan(NonlinearSpecs):
                 f"at the settings of Fig. {name[-1]}: nonlinear model and linear "
                 "prediction (eq. 27)"
             )
-            return {"sway": self.sway_files(fig)}, {"suptitle": title}
+            return {"sway": self.sway_file(fig)}, {"suptitle": title}
         if name == "recovery":
             charts = [
                 _results(layout.chart_file(c)) for c in self.basin_panels.values()

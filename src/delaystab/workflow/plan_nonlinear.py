@@ -57,14 +57,22 @@ class NonlinearSpecs:
             decision_margin=float(n["decision_margin"]),
         )
 
-    def sway_spec(self, panel: str) -> SwaySpec:
-        p, s = self.panels[panel], self.nonlinear["sway"]
+    def sway_spec(self, figure: str) -> SwaySpec:
+        s = self.nonlinear["sway"]
+        panels = tuple(
+            (
+                name,
+                p["gains"],
+                self.pair(p["gains"]),
+                float(p["tau_b"]),
+                float(p["tau_e"]),
+            )
+            for name, p in self.panels.items()
+            if name[:4] == figure
+        )
         return SwaySpec(
-            name=panel,
-            gains=p["gains"],
-            pair=self.pair(p["gains"]),
-            tau_b=float(p["tau_b"]),
-            tau_e=float(p["tau_e"]),
+            figure=figure,
+            panels=panels,
             constants=self.constants,
             modes=self.modes,
             settings=self.nonlinear_settings(),

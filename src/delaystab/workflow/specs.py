@@ -146,13 +146,13 @@ class NonlinearSettings:
 
 @dataclass(frozen=True)
 class SwaySpec:
-    """The sway after a lean at the settings of one Fig. 4/5 panel."""
+    """The sway after a lean at the settings of every panel of Fig. 4 or 5.
 
-    name: str
-    gains: str
-    pair: Pair
-    tau_b: float
-    tau_e: float
+    ``panels``: (chart name, gain set, pair, τ_b, τ_e) per panel.
+    """
+
+    figure: str
+    panels: tuple[tuple[str, str, Pair, float, float], ...]
     constants: BodyConstants
     modes: int
     settings: NonlinearSettings

@@ -38,7 +38,7 @@ from ..study.recovery import (
     recovery_chunk,
     recovery_rows,
 )
-from ..study.sway import ModelOptions, sway_dataset
+from ..study.sway import ModelOptions, SwayPanel, SwaySettings, sway_dataset
 from ..study.tables import (
     CONVERGENCE_HEADER,
     TABLE1_HEADER,
@@ -292,31 +292,31 @@ def _options(s: NonlinearSettings) -> ModelOptions:
 
 
 def run_sway(params: Mapping[str, Any], out) -> None:
-    """Rule ``sway``: the sway after a lean at one Fig. 4/5 panel's settings."""
+    """Rule ``sway``: the sway after a lean at every panel of Fig. 4 or 5."""
     spec = from_params(SwaySpec, params)
     t0 = time.perf_counter()
-    ds = sway_dataset(
-        spec.name,
-        spec.gains,
-        spec.pair,
-        spec.tau_b,
-        spec.tau_e,
+    settings = SwaySettings(
         constants=spec.constants,
         options=_options(spec.settings),
         theta0=spec.theta0,
         t_end=spec.t_end,
         dt_out=spec.dt_out,
         max_step=spec.settings.max_step,
-        criteria=_criteria(spec.settings, spec.t_end),
         torque_limit=spec.torque_limit,
         gain_resolution=spec.gain_resolution,
         modes=spec.modes,
+    )
+    ds = sway_dataset(
+        spec.figure,
+        [SwayPanel(*p) for p in spec.panels],
+        settings,
+        _criteria(spec.settings, spec.t_end),
         config=_provenance(spec),
     )
-    for case, o, ol in zip(
-        ds.case.values, ds.outcome.values, ds.outcome_linear.values, strict=True
-    ):
-        log.info("%s %s: %s (linear: %s)", spec.name, case, OUTCOMES[o], OUTCOMES[ol])
+    for i, panel in enumerate(ds.panel.values):
+        for j, case in enumerate(ds.case.values):
+            o, ol = ds.outcome.values[i, j], ds.outcome_linear.values[i, j]
+            log.info("%s %s: %s (linear: %s)", panel, case, OUTCOMES[o], OUTCOMES[ol])
     write_netcdf(ds, out)
     log.info("wrote %s in %.1f s", out, time.perf_counter() - t0)
 

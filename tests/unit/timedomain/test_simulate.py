@@ -196,7 +196,13 @@ NONLINEAR_CASES = [
 ]
 
 
-@pytest.mark.parametrize(("case", "active", "step"), NONLINEAR_CASES)
+@pytest.mark.parametrize(
+    ("case", "active", "step"),
+    [
+        c if c[2] >= 0.005 else pytest.param(*c, marks=pytest.mark.slow)
+        for c in NONLINEAR_CASES
+    ],
+)
 def test_agrees_with_an_independent_dde_integrator(case, active, step):
     """Within 1e-6 rad of solve_ivp (method of steps, DOP853, rtol 1e-12), with
     the clip and the torque saturation active as stated."""

@@ -1,0 +1,427 @@
+"""Commands on the nonlinear model in time: ``simulate``, ``recovery``, ``bench-sim``.
+
+Every outcome printed is verified: the run is repeated with half the step and
+the outcome is kept only if it holds with a margin larger than the difference
+of the two runs (else ``undecided``). Definitions: ``docs/nonlinear.md``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+
+import numpy as np
+
+from ..bench import benchmark_simulation
+from ..spectrum.rightmost import missed_roots, rightmost
+from ..store.atomic import write_netcdf
+from ..study.sway import trajectory_dataset
+from ..timedomain.basin import BASIN_STATUS, DECIDED, UNDECIDED_STATUS, recovery_basin
+from ..timedomain.model import GRAVITY_MODELS, VELOCITY_MODELS, Gains, NonlinearModel
+from ..timedomain.recovery import OUTCOMES, RECOVERS, UNDECIDED, Criteria, classify
+from ..timedomain.simulate import Simulation, simulate
+from ..workflow.schema import default
+from .args import (
+    UsageError,
+    add_json,
+    add_reflex,
+    emit,
+    finite,
+    integer,
+    positive,
+    positive_in,
+)
+
+__all__ = ["register"]
+
+radians = positive_in("rad")
+seconds = positive_in("s")
+
+
+def _margin(text: str) -> float:
+    value = finite(text)
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"must be >= 0 rad, got {text!r}")
+    return value
+
+
+def _model(args: argparse.Namespace) -> tuple[NonlinearModel, Gains]:
+    """Model and gains from the options; UsageError naming a bad combination."""
+    exo = bool(args.kpe or args.kde or args.torque_limit)
+    if exo and args.tau_e is None:
+        raise UsageError("--kpe/--kde/--torque-limit need --tau-e")
+    if args.linear:
+        for flag, value, plain in (
+            ("--torque-limit", args.torque_limit, None),
+            ("--gravity", args.gravity, "linear"),
+            ("--velocity-model", args.velocity_model, "linear"),
+        ):
+            if value != plain:
+                raise UsageError(
+                    f"--linear switches every nonlinearity off; drop {flag}"
+                )
+    model = NonlinearModel(
+        args.tau_b, args.tau_e, args.velocity_model, args.gravity, args.linear
+    )
+    limit = math.inf if args.torque_limit is None else args.torque_limit
+    return model, Gains(args.kpb, args.kdb, args.kpe, args.kde, limit)
+
+
+def _run(model, gains, theta0, omega0, crit: Criteria, step: float, dt_out):
+    try:
+        return simulate(
+            model,
+            gains,
+            theta0,
+            omega0,
+            t_end=crit.horizon,
+            max_step=step,
+            dt_out=dt_out,
+            theta_fall=crit.stop_angle,
+            window=crit.window,
+        )
+    except ValueError as exc:
+        if "common step" in str(exc):
+            raise UsageError(f"--max-step {step:g}: {exc}") from None
+        raise
+
+
+def verified_outcome(a: Simulation, b: Simulation, theta0, crit: Criteria):
+    """The outcome of the finer run ``b`` with a margin that covers the difference
+    from the run ``a`` at twice its step; (codes, error estimate in rad)."""
+    err = np.maximum(
+        np.abs(a.peak - b.peak),
+        np.nan_to_num(np.abs(a.window_amplitude - b.window_amplitude)),
+    )
+    err = np.where(a.fell == b.fell, err, np.inf)
+    codes = np.full(err.shape, UNDECIDED, dtype=np.int8)
+    for i in np.ndindex(err.shape):
+        margin = max(crit.margin, 2.0 * float(err[i]))
+        if math.isfinite(margin) and margin < crit.theta_fall:
+            c = Criteria(crit.theta_fall, crit.horizon, crit.window, margin)
+            codes[i] = classify(b, theta0, c)[i]
+    return codes, err
+
+
+def _json_list(a: np.ndarray) -> list:
+    return [None if not math.isfinite(x) else float(x) for x in np.asarray(a).ravel()]
+
+
+def _simulate(args: argparse.Namespace) -> int:
+    model, gains = _model(args)
+    horizon_ok = args.window < args.t_end
+    crit = Criteria(
+        args.theta_fall,
+        args.t_end,
+        args.window if horizon_ok else 0.5 * args.t_end,
+        args.margin,
+    )
+    a = _run(model, gains, args.theta0, args.omega0, crit, args.max_step, args.dt_out)
+    b = _run(model, gains, args.theta0, args.omega0, crit, a.step / 2, args.dt_out)
+    codes, err = verified_outcome(a, b, args.theta0, crit)
+    outcome = OUTCOMES[int(codes)] if horizon_ok else "undecided"
+    if args.out:
+        write_netcdf(
+            trajectory_dataset(
+                a, model, gains, args.theta0, args.omega0, OUTCOMES.index(outcome)
+            ),
+            args.out,
+        )
+    payload = {
+        "time": _json_list(a.time),
+        "theta": _json_list(a.theta),
+        "omega": _json_list(a.omega),
+        "u": _json_list(a.u),
+        "T_e": _json_list(a.torque),
+        "outcome": outcome,
+        "model": "linear" if model.linear else "nonlinear",
+        "step_s": a.step,
+        "fall_time_s": _json_list(a.fall_time)[0],
+        "max_abs_theta_rad": float(a.max_abs_theta),
+        "peak_rad": float(a.peak),
+        "final_amplitude_rad": _json_list(a.window_amplitude)[0],
+        "error_estimate_rad": _json_list(err)[0],
+    }
+    if args.out:
+        payload["out"] = str(args.out)
+    why = "" if horizon_ok else f" (--t-end must exceed --window {args.window:g} s)"
+    fall = payload["fall_time_s"]
+    final = payload["final_amplitude_rad"]
+    text = (
+        f"{payload['model']} model, step {a.step:g} s: {outcome}{why}; largest "
+        f"|theta| {float(a.max_abs_theta):.4g} rad (peaks after t = 0 up to "
+        f"{float(a.peak):.4g} rad); "
+        + (
+            f"falls at t = {fall:.4g} s"
+            if fall is not None
+            else f"final amplitude {final:.3g} rad over the last {crit.window:g} s"
+        )
+        + f"; half-step error estimate {float(err):.2g} rad"
+    )
+    emit(args, payload, text)
+    return 0
+
+
+def _linear_verdict(model: NonlinearModel, gains: Gains) -> tuple[float, bool | None]:
+    dde = model.linearized(gains)
+    r = rightmost(dde)
+    verified = int(missed_roots(dde, r, mask=np.array(True))) == 0
+    alpha = float(r.spectral_abscissa)
+    return alpha, (alpha < 0) if verified else None
+
+
+def _recovery(args: argparse.Namespace) -> int:
+    model, gains = _model(args)
+    if not args.window < args.horizon:
+        raise UsageError(
+            f"--window ({args.window:g} s) must be < --horizon ({args.horizon:g} s)"
+        )
+    crit = Criteria(args.theta_fall, args.horizon, args.window, args.margin)
+    kw = {
+        "scan_points": args.scan_points,
+        "tol": args.tol,
+        "refine": args.refine,
+        "max_step": args.max_step,
+    }
+    r = recovery_basin(model, gains, crit, **kw)
+    # the outcomes that decide the answer, again with half the step
+    leans = np.array([r.basin_lower, r.basin_upper, crit.theta_fall], float)
+    check = np.isfinite(leans) & (leans > 0)
+    fine = _run(model, gains, np.where(check, leans, 0.01), 0.0, crit, r.step / 2, None)
+    lo, hi, fall = classify(fine, np.where(check, leans, 0.01), crit)
+    status = int(r.status)
+    at_fall = int(r.outcome_at(crit.theta_fall))
+    moved = (check[0] and lo != RECOVERS) or (check[1] and hi in (RECOVERS, UNDECIDED))
+    if status == DECIDED and moved:
+        status = UNDECIDED_STATUS
+    if fall != at_fall:
+        at_fall = UNDECIDED
+    alpha, stable = _linear_verdict(model, gains)
+    cyc = r.cycle
+    payload = {
+        "basin_rad": float(r.basin_lower) if status == DECIDED else None,
+        "basin_status": BASIN_STATUS[status],
+        "basin_lower_rad": float(r.basin_lower),
+        "basin_upper_rad": _json_list(r.basin_upper)[0],
+        "outcome_at_fall_angle": OUTCOMES[at_fall],
+        "scan": [
+            {"theta0": float(x), "outcome": OUTCOMES[int(o)]}
+            for x, o in zip(r.leans, r.outcomes.ravel(), strict=True)
+        ],
+        "limit_cycle": None
+        if not np.isfinite(cyc.amplitude)
+        else {"amplitude_rad": float(cyc.amplitude), "period_s": float(cyc.period)},
+        "linear_spectral_abscissa": alpha,
+        "linearly_stable": stable,
+        "step_s": r.step,
+    }
+    basin = payload["basin_rad"]
+    text = (
+        f"recovery basin: {'undecided' if basin is None else f'{basin:.4f} rad'} "
+        f"({payload['basin_status']}, to {args.tol:g} rad); a lean of "
+        f"{crit.theta_fall:g} rad {payload['outcome_at_fall_angle']}; linear "
+        f"spectral abscissa {alpha:.4g} 1/s"
+    )
+    if payload["limit_cycle"]:
+        lc = payload["limit_cycle"]
+        text += (
+            f"; limit cycle {lc['amplitude_rad']:.4g} rad, period "
+            f"{lc['period_s']:.4g} s"
+        )
+    emit(args, payload, text)
+    return 0
+
+
+def _bench_sim(args: argparse.Namespace) -> int:
+    out = benchmark_simulation(
+        trajectories=args.trajectories,
+        t_end=args.t_end,
+        max_step=args.max_step,
+        threads=None if args.threads == 0 else args.threads,
+    )
+    width = max(len(k) for k in out)
+    emit(args, out, "\n".join(f"{k:>{width}}: {v}" for k, v in out.items()))
+    return 0
+
+
+def _add_model(p: argparse.ArgumentParser) -> None:
+    add_reflex(p)
+    p.add_argument(
+        "--tau-e",
+        type=positive,
+        metavar="S",
+        help="exoskeleton delay tau_e in s (> 0; omit: no exoskeleton)",
+    )
+    p.add_argument(
+        "--kpe",
+        type=finite,
+        default=0.0,
+        metavar="X",
+        help="exoskeleton gain K_pe in N m/rad",
+    )
+    p.add_argument(
+        "--kde",
+        type=finite,
+        default=0.0,
+        metavar="Y",
+        help="exoskeleton gain K_de in N m s/rad",
+    )
+    p.add_argument(
+        "--torque-limit",
+        type=positive_in("N m"),
+        metavar="NM",
+        help="exoskeleton torque limit in N m (> 0; default: none)",
+    )
+    p.add_argument(
+        "--velocity-model",
+        choices=VELOCITY_MODELS,
+        default=default("nonlinear.velocity_model"),
+        help="torque-velocity factors: eq. 22 (linear, default) or "
+        "eq. 21 as printed (ashby)",
+    )
+    p.add_argument(
+        "--gravity",
+        choices=GRAVITY_MODELS,
+        default=default("nonlinear.gravity"),
+        help="gravitational torque m g l theta (linear) or m g l sin theta",
+    )
+    p.add_argument(
+        "--linear",
+        action="store_true",
+        help="switch every nonlinearity off: exactly eq. 27",
+    )
+    d = default("nonlinear.max_step")
+    p.add_argument(
+        "--max-step",
+        type=seconds,
+        default=d,
+        metavar="S",
+        help=f"largest integration step in s (default {d:g})",
+    )
+    d = default("nonlinear.theta_fall")
+    p.add_argument(
+        "--theta-fall",
+        type=radians,
+        default=d,
+        metavar="RAD",
+        help=f"fall angle in rad (default {d:g}, the range of eqs. 20)",
+    )
+    d = default("nonlinear.window")
+    p.add_argument(
+        "--window",
+        type=seconds,
+        default=d,
+        metavar="S",
+        help=f"final window of the sway amplitude in s (default {d:g})",
+    )
+    d = default("nonlinear.decision_margin")
+    p.add_argument(
+        "--margin",
+        type=_margin,
+        default=d,
+        metavar="RAD",
+        help=f"decision margin in rad (default {d:g})",
+    )
+
+
+def register(sub) -> None:
+    """Add the commands of this module to the subparsers ``sub``."""
+    p = sub.add_parser(
+        "simulate",
+        help="sway of the nonlinear model after a held lean",
+        description="Simulate the nonlinear model (eqs. 17-22 with an exoskeleton) "
+        "from a held lean theta0 (or a push omega0) and classify the trajectory: "
+        "recovers, falls, bounded or undecided (docs/nonlinear.md).",
+    )
+    _add_model(p)
+    d = default("nonlinear.sway")
+    p.add_argument(
+        "--theta0",
+        type=finite,
+        default=d["theta0"],
+        metavar="RAD",
+        help=f"held lean in rad (default {d['theta0']:g})",
+    )
+    p.add_argument(
+        "--omega0",
+        type=finite,
+        default=0.0,
+        metavar="RAD/S",
+        help="angular velocity at t = 0 in rad/s (a push; default 0)",
+    )
+    p.add_argument(
+        "--t-end",
+        type=seconds,
+        default=d["t_end"],
+        metavar="S",
+        help=f"simulated time in s (default {d['t_end']:g})",
+    )
+    p.add_argument(
+        "--dt-out",
+        type=seconds,
+        default=d["dt_out"],
+        metavar="S",
+        help=f"output step in s (default {d['dt_out']:g})",
+    )
+    p.add_argument("--out", metavar="FILE.nc", help="write the trajectory as NetCDF")
+    add_json(p)
+    p.set_defaults(func=_simulate)
+
+    p = sub.add_parser(
+        "recovery",
+        help="recovery basin: the largest lean the body recovers from",
+        description="Recovery basin of one gain point: scan of leans up to the "
+        "fall angle, then refinement of the first failure (docs/nonlinear.md).",
+    )
+    _add_model(p)
+    b = default("nonlinear.basin")
+    d = default("nonlinear.horizon")
+    p.add_argument(
+        "--horizon",
+        type=seconds,
+        default=d,
+        metavar="S",
+        help=f"simulated time T in s (default {d:g})",
+    )
+    p.add_argument(
+        "--scan-points",
+        type=integer(1, 100),
+        default=b["scan_points"],
+        help=f"scan leans k theta_fall / n (default {b['scan_points']})",
+    )
+    p.add_argument(
+        "--tol",
+        type=radians,
+        default=b["tol"],
+        metavar="RAD",
+        help=f"width of the final bracket in rad (default {b['tol']:g})",
+    )
+    p.add_argument(
+        "--refine",
+        type=integer(1, 64),
+        default=b["refine"],
+        help=f"leans per bracket and round (default {b['refine']})",
+    )
+    add_json(p)
+    p.set_defaults(func=_recovery)
+
+    p = sub.add_parser(
+        "bench-sim",
+        help="trajectories per second of the simulator",
+        description="Benchmark of the batched simulator: P1 with random "
+        "exoskeleton gains (tau_e = 0.1 s, torque limit 20 N m) from a 0.05 rad "
+        "lean, on one thread.",
+    )
+    p.add_argument("--trajectories", type=integer(1, 100000), default=2000)
+    p.add_argument("--t-end", type=seconds, default=30.0, metavar="S")
+    p.add_argument(
+        "--max-step", type=seconds, default=default("nonlinear.max_step"), metavar="S"
+    )
+    p.add_argument(
+        "--threads",
+        type=integer(0),
+        default=1,
+        help="BLAS threads while timing (default 1; 0 leaves them)",
+    )
+    add_json(p)
+    p.set_defaults(func=_bench_sim)
