@@ -88,7 +88,8 @@ nonlinear:             # the nonlinear model of eqs. 17-22 in time (docs/nonline
     t_end: 10          # s
     dt_out: 0.01       # s
     torque_limit: null # N m for the assisted case; null: none (the paper's)
-    gain_resolution: 41  # assisted gains: most damped point of this grid
+    gain_resolution: 41  # assisted gains: the stable set's centroid (if inside it),
+                         # else the most damped point of this grid
   basin:               # recovery-basin maps over (Kpe, Kde), every Fig. 5 panel
     resolution: 15     # points per gain axis over the panel's chart window
     torque_limits: [null, 20]  # N m; null: none

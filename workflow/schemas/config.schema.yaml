@@ -342,8 +342,9 @@ properties:
             default: null
           gain_resolution:
             description: >
-              The assisted case uses the most damped point of a grid of this many
-              points per axis over the panel's chart window.
+              The assisted case uses the centroid of the panel's first-quadrant
+              stable set; where that lies outside the set, the most damped point
+              of a grid of this many points per axis over the chart window.
             type: integer
             minimum: 2
             maximum: 401

@@ -1,11 +1,13 @@
-"""Benchmark commands: ``bench`` (rightmost-root engines), ``bench-area``."""
+"""Benchmark commands: ``bench`` (rightmost-root engines), ``bench-area``,
+``bench-sim`` (the time-domain simulator)."""
 
 from __future__ import annotations
 
 import argparse
 
-from ..bench import benchmark_area, benchmark_chart
-from .args import add_json, add_modes, emit, grids, integer
+from ..bench import benchmark_area, benchmark_chart, benchmark_simulation
+from ..workflow.schema import default
+from .args import add_json, add_modes, emit, grids, integer, positive_in
 
 __all__ = ["register"]
 
@@ -27,6 +29,57 @@ def _bench_area(args: argparse.Namespace) -> int:
     out = benchmark_area(grids=tuple(args.grids), modes=args.modes)
     emit(args, out, "\n".join(f"{k:>32}: {v}" for k, v in out.items()))
     return 0
+
+
+def _bench_sim(args: argparse.Namespace) -> int:
+    out = benchmark_simulation(
+        trajectories=args.trajectories,
+        t_end=args.t_end,
+        max_step=args.max_step,
+        threads=None if args.threads == 0 else args.threads,
+    )
+    width = max(len(k) for k in out)
+    emit(args, out, "\n".join(f"{k:>{width}}: {v}" for k, v in out.items()))
+    return 0
+
+
+def _register_bench_sim(sub) -> None:
+    p = sub.add_parser(
+        "bench-sim",
+        help="trajectories per second of the time-domain simulator",
+        description="Benchmark of the batched simulator of the nonlinear model: P1 "
+        "with random exoskeleton gains (tau_e = 0.1 s, torque limit 20 N m) from a "
+        "0.05 rad lean, summaries only, on one thread.",
+    )
+    p.add_argument(
+        "--trajectories",
+        type=integer(1, 100000),
+        default=2000,
+        help="trajectories in the batch (default 2000)",
+    )
+    p.add_argument(
+        "--t-end",
+        type=positive_in("s"),
+        default=30.0,
+        metavar="S",
+        help="simulated time in s (default 30)",
+    )
+    d = default("nonlinear.max_step")
+    p.add_argument(
+        "--max-step",
+        type=positive_in("s"),
+        default=d,
+        metavar="S",
+        help=f"largest step in s (default {d:g})",
+    )
+    p.add_argument(
+        "--threads",
+        type=integer(0),
+        default=1,
+        help="BLAS threads while timing (default 1; 0 leaves them as they are)",
+    )
+    add_json(p)
+    p.set_defaults(func=_bench_sim)
 
 
 def register(sub) -> None:
@@ -85,3 +138,4 @@ def register(sub) -> None:
     add_modes(p)
     add_json(p)
     p.set_defaults(func=_bench_area)
+    _register_bench_sim(sub)

@@ -1,4 +1,4 @@
-"""Commands on the nonlinear model in time: ``simulate``, ``recovery``, ``bench-sim``.
+"""Commands on the nonlinear model in time: ``simulate`` and ``recovery``.
 
 Every outcome printed is verified: the run is repeated with half the step and
 the outcome is kept only if it holds with a margin larger than the difference
@@ -12,13 +12,19 @@ import math
 
 import numpy as np
 
-from ..bench import benchmark_simulation
 from ..spectrum.rightmost import missed_roots, rightmost
 from ..store.atomic import write_netcdf
 from ..study.sway import trajectory_dataset
 from ..timedomain.basin import BASIN_STATUS, DECIDED, UNDECIDED_STATUS, recovery_basin
 from ..timedomain.model import GRAVITY_MODELS, VELOCITY_MODELS, Gains, NonlinearModel
-from ..timedomain.recovery import OUTCOMES, RECOVERS, UNDECIDED, Criteria, classify
+from ..timedomain.recovery import (
+    FALLS,
+    OUTCOMES,
+    RECOVERS,
+    UNDECIDED,
+    Criteria,
+    classify,
+)
 from ..timedomain.simulate import Simulation, simulate
 from ..workflow.schema import default
 from .args import (
@@ -87,20 +93,28 @@ def _run(model, gains, theta0, omega0, crit: Criteria, step: float, dt_out):
 
 
 def verified_outcome(a: Simulation, b: Simulation, theta0, crit: Criteria):
-    """The outcome of the finer run ``b`` with a margin that covers the difference
-    from the run ``a`` at twice its step; (codes, error estimate in rad)."""
+    """The outcome of the finer run ``b``, checked against the run ``a`` at twice
+    its step; (codes, error estimate in rad).
+
+    Both runs fall: falls (a trajectory crosses the fall angle with non-zero
+    speed, and both steps see it). One falls, the other not: undecided. Neither:
+    ``b`` classified with a margin of at least twice the difference of the
+    deciding quantities (peak lean, final amplitude) of the two runs.
+    """
     err = np.maximum(
         np.abs(a.peak - b.peak),
         np.nan_to_num(np.abs(a.window_amplitude - b.window_amplitude)),
     )
+    both = a.fell & b.fell
     err = np.where(a.fell == b.fell, err, np.inf)
-    codes = np.full(err.shape, UNDECIDED, dtype=np.int8)
-    for i in np.ndindex(err.shape):
-        margin = max(crit.margin, 2.0 * float(err[i]))
+    err = np.where(both, np.abs(a.fall_time - b.fall_time), err)
+    codes = np.where(both, FALLS, UNDECIDED).astype(np.int8).ravel()
+    for i in np.flatnonzero(~np.ravel(a.fell) & ~np.ravel(b.fell)):
+        margin = max(crit.margin, 2.0 * float(np.ravel(err)[i]))
         if math.isfinite(margin) and margin < crit.theta_fall:
             c = Criteria(crit.theta_fall, crit.horizon, crit.window, margin)
-            codes[i] = classify(b, theta0, c)[i]
-    return codes, err
+            codes[i] = np.ravel(classify(b, theta0, c))[i]
+    return codes.reshape(np.shape(err)), err
 
 
 def _json_list(a: np.ndarray) -> list:
@@ -184,11 +198,16 @@ def _recovery(args: argparse.Namespace) -> int:
         "max_step": args.max_step,
     }
     r = recovery_basin(model, gains, crit, **kw)
-    # the outcomes that decide the answer, again with half the step
-    leans = np.array([r.basin_lower, r.basin_upper, crit.theta_fall], float)
-    check = np.isfinite(leans) & (leans > 0)
-    fine = _run(model, gains, np.where(check, leans, 0.01), 0.0, crit, r.step / 2, None)
-    lo, hi, fall = classify(fine, np.where(check, leans, 0.01), crit)
+    # with half the step: the basin stays within tol of its bracket (the lean one
+    # tol below it recovers, one tol above does not), the fall angle's outcome holds
+    tol = args.tol
+    leans = np.array([r.basin_lower - tol, r.basin_upper + tol, crit.theta_fall])
+    check = np.isfinite(leans) & (leans > 0) & (leans <= crit.theta_fall)
+    check[2] = True
+    trial = np.where(check, leans, crit.theta_fall)
+    lo, hi, fall = classify(
+        _run(model, gains, trial, 0.0, crit, r.step / 2, None), trial, crit
+    )
     status = int(r.status)
     at_fall = int(r.outcome_at(crit.theta_fall))
     moved = (check[0] and lo != RECOVERS) or (check[1] and hi in (RECOVERS, UNDECIDED))
@@ -229,18 +248,6 @@ def _recovery(args: argparse.Namespace) -> int:
             f"{lc['period_s']:.4g} s"
         )
     emit(args, payload, text)
-    return 0
-
-
-def _bench_sim(args: argparse.Namespace) -> int:
-    out = benchmark_simulation(
-        trajectories=args.trajectories,
-        t_end=args.t_end,
-        max_step=args.max_step,
-        threads=None if args.threads == 0 else args.threads,
-    )
-    width = max(len(k) for k in out)
-    emit(args, out, "\n".join(f"{k:>{width}}: {v}" for k, v in out.items()))
     return 0
 
 
@@ -326,6 +333,11 @@ def _add_model(p: argparse.ArgumentParser) -> None:
 
 def register(sub) -> None:
     """Add the commands of this module to the subparsers ``sub``."""
+    _register_simulate(sub)
+    _register_recovery(sub)
+
+
+def _register_simulate(sub) -> None:
     p = sub.add_parser(
         "simulate",
         help="sway of the nonlinear model after a held lean",
@@ -367,6 +379,8 @@ def register(sub) -> None:
     add_json(p)
     p.set_defaults(func=_simulate)
 
+
+def _register_recovery(sub) -> None:
     p = sub.add_parser(
         "recovery",
         help="recovery basin: the largest lean the body recovers from",
@@ -404,24 +418,3 @@ def register(sub) -> None:
     )
     add_json(p)
     p.set_defaults(func=_recovery)
-
-    p = sub.add_parser(
-        "bench-sim",
-        help="trajectories per second of the simulator",
-        description="Benchmark of the batched simulator: P1 with random "
-        "exoskeleton gains (tau_e = 0.1 s, torque limit 20 N m) from a 0.05 rad "
-        "lean, on one thread.",
-    )
-    p.add_argument("--trajectories", type=integer(1, 100000), default=2000)
-    p.add_argument("--t-end", type=seconds, default=30.0, metavar="S")
-    p.add_argument(
-        "--max-step", type=seconds, default=default("nonlinear.max_step"), metavar="S"
-    )
-    p.add_argument(
-        "--threads",
-        type=integer(0),
-        default=1,
-        help="BLAS threads while timing (default 1; 0 leaves them)",
-    )
-    add_json(p)
-    p.set_defaults(func=_bench_sim)

@@ -193,6 +193,9 @@ VARIABLES = MappingProxyType(
         ),
         "case": Variable("simulated case", "1"),
         "panel": Variable("panel of the figure (the chart's name)", "1"),
+        "assisted_rule": Variable(
+            "how the assisted case's exoskeleton gains were chosen", "1"
+        ),
         "theta0": Variable("initial (held) lean theta_0", "rad", r"$\theta_0$", "rad"),
         "outcome": Variable(
             "outcome: 0 recovers, 1 bounded, 2 falls, 3 undecided", "1", "outcome"

@@ -28,7 +28,7 @@ from ..store.provenance import provenance_attrs
 from ..store.registry import attrs
 from ..timedomain.basin import BASIN_STATUS, DECIDED, recovery_basin
 from ..timedomain.model import Gains, NonlinearModel
-from ..timedomain.recovery import RECOVERS, Criteria, classify
+from ..timedomain.recovery import RECOVERS, UNDECIDED, Criteria, classify
 from ..timedomain.simulate import simulate
 from .sway import OUTCOME_FLAGS, ModelOptions
 
@@ -188,19 +188,25 @@ def _attrs(name: str) -> dict[str, Any]:
 def step_check(model, gains: Gains, r, criteria: Criteria, s: BasinSettings):
     """Recheck a sample of decided basins with half the step.
 
-    At up to ``step_check_points`` points with a bracketed basin, the ends of the
-    final bracket (the largest lean that recovers, the smallest found that does
-    not, at most ``tol`` apart) are simulated again with step h/2; returns
-    (points checked, points where either outcome changed).
+    At up to ``step_check_points`` points with a bracketed basin [lo, hi]
+    (hi - lo <= tol), the leans one ``tol`` outside it are simulated again with
+    step h/2: lo - tol must still recover and hi + tol must still not, i.e. the
+    basin moves by less than ``tol`` beyond its bracket. (The bracket's own ends
+    may swap outcomes when the boundary moves by much less than ``tol``.) Returns
+    (points checked, points where the basin moved more).
     """
     flat = gains.ravel()
     lo, hi = r.basin_lower.ravel(), r.basin_upper.ravel()
-    inside = np.flatnonzero((r.status.ravel() == DECIDED) & (lo > 0) & np.isfinite(hi))
+    inside = np.flatnonzero(
+        (r.status.ravel() == DECIDED)
+        & (lo > s.tol)
+        & (hi + s.tol <= criteria.theta_fall)
+    )
     if not inside.size or s.step_check_points == 0:
         return 0, 0
     n = min(s.step_check_points, inside.size)
     pick = inside[np.linspace(0, inside.size - 1, n).astype(int)]
-    leans = np.stack([lo[pick], hi[pick]], axis=1)
+    leans = np.stack([lo[pick] - s.tol, hi[pick] + s.tol], axis=1)
     sim = simulate(
         model,
         flat[pick, None],
@@ -211,7 +217,7 @@ def step_check(model, gains: Gains, r, criteria: Criteria, s: BasinSettings):
         window=criteria.window,
     )
     out = classify(sim, leans, criteria)
-    ok = (out[:, 0] == RECOVERS) & (out[:, 1] != RECOVERS)
+    ok = (out[:, 0] == RECOVERS) & ~np.isin(out[:, 1], (RECOVERS, UNDECIDED))
     return int(pick.size), int(np.sum(~ok))
 
 

@@ -1,8 +1,9 @@
 """Sway after a lean at the settings of a Fig. 4/5 panel, beside the linear prediction.
 
 Two cases per panel: *unassisted* (the reflex loop alone) and *assisted* (the
-exoskeleton at the most damped gain point of the panel's chart window, found on a
-grid with :func:`delaystab.spectrum.rightmost`). Each is simulated with the
+exoskeleton at the centroid of the panel's first-quadrant stable set, or the most
+damped point of a grid over the chart window where the centroid is outside the
+set; :func:`assisted_gains`). Each is simulated with the
 nonlinear model (:mod:`delaystab.timedomain`) and with its linearization
 (eq. 27, the ``linear`` flag) from the same held lean.
 """
@@ -27,9 +28,11 @@ from ..timedomain.recovery import OUTCOMES, Criteria, classify
 from ..timedomain.simulate import Simulation, simulate
 
 __all__ = [
+    "ASSISTED_RULES",
     "ModelOptions",
     "SwayPanel",
     "SwaySettings",
+    "assisted_gains",
     "most_damped_gains",
     "sway_dataset",
     "trajectory_dataset",
@@ -77,6 +80,39 @@ def most_damped_gains(
     return float(X[i]), float(Y[i]), float(res.spectral_abscissa[i])
 
 
+#: How the assisted gains of a sway panel were chosen (``assisted_rule``).
+ASSISTED_RULES = ("centroid of the stable set", "most damped grid point")
+
+
+def assisted_gains(
+    pair: Sequence[float],
+    tau_b: float,
+    tau_e: float,
+    *,
+    constants: BodyConstants,
+    resolution: int,
+    modes: int,
+) -> tuple[float, float, float, int]:
+    """(K_pe, K_de, α, rule): the exoskeleton gains of a panel's assisted case.
+
+    The centroid of the first-quadrant stable set of eq. 27 (a typical
+    stabilizing gain point, well inside the set) where it lies inside the set;
+    else (an empty or strongly non-convex set) the most damped point of the grid
+    of :func:`most_damped_gains`. ``rule`` indexes :data:`ASSISTED_RULES`.
+    """
+    region = exoskeleton_region(pair[0], pair[1], tau_b, tau_e, constants=constants)
+    if not region.empty:
+        c = region.polygons.centroid
+        if region.polygons.contains(c):
+            dde = assisted_model(pair[0], pair[1], tau_b, c.x, c.y, tau_e, constants)
+            alpha = float(rightmost(dde, modes).spectral_abscissa)
+            return float(c.x), float(c.y), alpha, 0
+    kpe, kde, alpha = most_damped_gains(
+        pair, tau_b, tau_e, constants=constants, resolution=resolution, modes=modes
+    )
+    return kpe, kde, alpha, 1
+
+
 def _run(model, gains, theta0, criteria, *, t_end, dt_out, max_step) -> Simulation:
     return simulate(
         model,
@@ -118,7 +154,7 @@ class SwaySettings:
 
 def _panel(p: SwayPanel, s: SwaySettings, criteria: Criteria) -> dict[str, Any]:
     """One panel's trajectories (unassisted, assisted; nonlinear and linear)."""
-    kpe, kde, alpha = most_damped_gains(
+    kpe, kde, alpha, rule = assisted_gains(
         p.pair,
         p.tau_b,
         p.tau_e,
@@ -167,6 +203,7 @@ def _panel(p: SwayPanel, s: SwaySettings, criteria: Criteria) -> dict[str, Any]:
         "Kde": np.array([0.0, kde]),
         "spectral_abscissa": np.array([alpha0, alpha]),
         "step": nl[1].step,
+        "rule": ASSISTED_RULES[rule],
     }
 
 
@@ -216,6 +253,11 @@ def sway_dataset(
         "tau_b": ("panel", [p.tau_b for p in panels], attrs("tau_b")),
         "tau_e": ("panel", [p.tau_e for p in panels], attrs("tau_e")),
         "step": ("panel", [d["step"] for d in data], attrs("step")),
+        "assisted_rule": (
+            "panel",
+            [d["rule"] for d in data],
+            attrs("assisted_rule"),
+        ),
     }
     s = settings
     return xr.Dataset(
@@ -238,7 +280,6 @@ def sway_dataset(
             "theta_fall": criteria.theta_fall,
             "window": criteria.window,
             "decision_margin": criteria.margin,
-            "assisted_gains": "the most damped grid point of the chart window (eq. 27)",
             "Conventions": "CF-1.10",
             **provenance_attrs(modes=s.modes, config=config, what=f"sway {figure}"),
         },

@@ -31,9 +31,9 @@ import numpy as np
 from .history import Batch, DelayedInputs
 from .kernel import RightHandSide
 from .model import Gains, NonlinearModel
-from .steps import MULTIPLE_TOL, commensurate_step
+from .steps import StepGrid, crossing, step_grid
 
-__all__ = ["MAX_RATIO", "Simulation", "StepGrid", "simulate", "step_grid"]
+__all__ = ["Simulation", "StepGrid", "simulate", "step_grid"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -196,72 +196,6 @@ def _run_phase(model, bt: Batch, inputs, rec, h: float, steps, fall, final) -> N
         rec.observe(bt, last * h, inputs.u[0], inputs.te[0], fall)
 
 
-@dataclass(frozen=True)
-class StepGrid:
-    """The two step sizes of a simulation.
-
-    ``coarse`` divides τ_b and the output steps; ``fine = coarse / ratio`` also
-    divides τ_e (when some ratio up to :data:`MAX_RATIO` makes it so). The fine
-    step is used up to ``switch`` (at least three longest delays, where the
-    discontinuity of the initial history still propagates in low derivatives),
-    the coarse one after it.
-    """
-
-    coarse: float
-    ratio: int
-    switch: int  # coarse steps of the start-up phase
-
-    @property
-    def fine(self) -> float:
-        return self.coarse / self.ratio
-
-    def phases(self, n_steps: int):
-        """(step, first, last) of each phase, indices on that phase's grid."""
-        if self.ratio == 1:
-            return [(self.coarse, 0, n_steps)]
-        k = min(self.switch, n_steps)
-        start = [(self.fine, 0, k * self.ratio)]
-        return start + ([(self.coarse, k, n_steps)] if k < n_steps else [])
-
-    def fine_depth(self, model: NonlinearModel) -> int:
-        """Fine ring length that still holds the coarse history at the switch."""
-        coarse = DelayedInputs(model, self.coarse, 0).depth
-        return self.ratio * (coarse - 1) + 1
-
-
-#: Largest ratio of the coarse to the fine (start-up) step.
-MAX_RATIO = 64
-
-
-def step_grid(model: NonlinearModel, max_step: float, *outputs) -> StepGrid:
-    """The steps of a simulation of ``model`` with output steps ``outputs``.
-
-    The coarse step is the largest at most ``max_step`` (and half the shortest
-    delay) on which τ_b and every output step fall; the fine step the longest
-    coarse / r (r ≤ :data:`MAX_RATIO`) on which τ_e falls too. Raises
-    :class:`ValueError` naming the durations if τ_e falls on no such grid.
-    """
-    outs = [o for o in outputs if o]
-    cap = min(max_step, 0.5 * min(model.delays))
-    coarse = commensurate_step([model.tau_b, *outs], cap)
-    ratio = 1
-    if model.tau_e is not None:
-        ratio = next(
-            (r for r in range(1, MAX_RATIO + 1) if _divides(coarse / r, model.tau_e)),
-            0,
-        )
-        if not ratio:
-            fine = commensurate_step([model.tau_b, model.tau_e, *outs], cap)
-            return StepGrid(fine, 1, 0)  # everything on one fine grid
-    switch = math.ceil(3 * max(model.delays) / coarse - 1e-9)
-    return StepGrid(coarse, ratio, switch)
-
-
-def _divides(h: float, v: float) -> bool:
-    q = v / h
-    return abs(q - round(q)) <= MULTIPLE_TOL
-
-
 class _RK4:
     """The classical Runge–Kutta step on the batch, with preallocated stages."""
 
@@ -349,7 +283,7 @@ class _Recorder:
         new = (a > theta_fall) & (bt.alive > 0)
         if np.any(new):
             dt = t - self.t_prev
-            frac = _crossing(
+            frac = crossing(
                 bt.prev_th[new],
                 bt.prev_om[new] * dt,
                 bt.th[new],
@@ -418,24 +352,3 @@ class _Recorder:
             tail_time=tail_time,
             tail_theta=tail_theta,
         )
-
-
-def _crossing(y0, d0, y1, d1, level: float, iterations: int = 40) -> np.ndarray:
-    """First s in [0, 1] where the cubic Hermite interpolant of a step (values
-    ``y0``, ``y1``, derivatives times the step ``d0``, ``d1``) reaches ``|y| =
-    level`` (bisection; |y1| > level). A lean already beyond it gives 0."""
-    sign = np.sign(y1)
-
-    def f(s):
-        h00, h10 = (1 + 2 * s) * (1 - s) ** 2, s * (1 - s) ** 2
-        h01, h11 = s * s * (3 - 2 * s), s * s * (s - 1)
-        return sign * (h00 * y0 + h10 * d0 + h01 * y1 + h11 * d1) - level
-
-    lo, hi = np.zeros_like(y1), np.ones_like(y1)
-    start = f(lo) >= 0
-    for _ in range(iterations):
-        mid = 0.5 * (lo + hi)
-        above = f(mid) >= 0
-        hi = np.where(above, mid, hi)
-        lo = np.where(above, lo, mid)
-    return np.where(start, 0.0, hi)

@@ -74,6 +74,23 @@ def test_simulate_outcomes_we_can_reason_about():
     )
     t = math.acosh((0.14 + 1e-6) / 0.05) / math.sqrt(9.81)
     assert free["fall_time_s"] == pytest.approx(t, abs=1e-4)
+    # P1 held at the fall angle: the muscles' 313.6 * 1.8 N m/rad cannot hold
+    # gravity's 588.6 N m/rad, so the body accelerates outward at once
+    p1 = json.loads(
+        run(
+            "simulate",
+            "--tau-b",
+            "0.2",
+            "--kpb",
+            "1.8",
+            "--kdb",
+            "1.0",
+            "--theta0",
+            "0.14",
+            "--json",
+        ).stdout
+    )
+    assert p1["outcome"] == "falls" and p1["fall_time_s"] < 0.05
     # too short to judge the last 2 s
     short = json.loads(run("simulate", *P0, "--t-end", "1.5", "--json").stdout)
     assert short["outcome"] == "undecided"
