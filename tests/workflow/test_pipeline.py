@@ -222,7 +222,8 @@ def test_tiny_run_produces_the_recovery_contract(tiny_run):
         # the window is the Fig. 5 chart's: its axis ends match the chart file
         with xr.open_dataset(res / "charts" / "fig5a.nc") as chart:
             assert ds.Kpe_grid.values[0, -1] == pytest.approx(float(chart.Kpe[-1]))
-    rows = list(csv.DictReader(open(res / "tables" / "recovery.csv")))
+    with open(res / "tables" / "recovery.csv") as fh:
+        rows = list(csv.DictReader(fh))
     assert len(rows) == 6 and {r["gains"] for r in rows} == {"P1", "P2", "P3"}
     with xr.open_dataset(res / "sway" / "fig5.nc") as sway:
         assert sway.theta.dims == ("panel", "case", "time")

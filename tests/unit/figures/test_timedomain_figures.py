@@ -116,7 +116,8 @@ def test_the_recovery_figure(tmp_path):
 
 def test_a_recovery_figure_needs_the_chart_of_each_panel(tmp_path):
     rec, charts = _recovery_files(tmp_path)
-    other = xr.open_dataset(charts[0]).load()
+    with xr.open_dataset(charts[0]) as f:
+        other = f.load()
     other.attrs["gains"] = "P9"
     other.to_netcdf(tmp_path / "other.nc", engine="h5netcdf")
     with pytest.raises(KeyError, match="P1"):

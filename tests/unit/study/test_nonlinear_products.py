@@ -105,9 +105,11 @@ def test_the_aggregate_places_every_chunk(recovery_files):
     )
     assert ds.basin.dims == ("gains", "torque_limit", "Kpe", "Kde")
     assert ds.basin.shape == (1, 2, 2, 2)
-    flat = np.concatenate(
-        [xr.open_dataset(p).basin_lower.values for p in recovery_files]
-    )
+    flat = []
+    for p in recovery_files:
+        with xr.open_dataset(p) as chunk:
+            flat.append(chunk.basin_lower.values)
+    flat = np.concatenate(flat)
     np.testing.assert_array_equal(ds.basin_lower.values.reshape(-1), flat)
     kpe, kde = basin_axes((1.8, 1.0), 0.2, 0.1, 2, C)
     np.testing.assert_allclose(ds.Kpe_grid.values[0], kpe)
