@@ -38,6 +38,7 @@ __all__ = [
     "linspace",
     "output_file",
     "positive",
+    "positive_in",
     "within",
 ]
 
@@ -96,6 +97,19 @@ def delay(text: str) -> float:
             "200 ms is 0.2)"
         )
     return value
+
+
+def positive_in(unit: str):
+    """An argument type: a finite number > 0 in ``unit`` (for the message)."""
+
+    def parse(text: str) -> float:
+        value = finite(text)
+        if value <= 0:
+            raise argparse.ArgumentTypeError(f"must be > 0 {unit}, got {text!r}")
+        return value
+
+    parse.__name__ = f"positive_{unit}"
+    return parse
 
 
 def delay_or_zero(text: str) -> float:

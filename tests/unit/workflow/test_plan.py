@@ -74,9 +74,11 @@ def test_the_figure_table_and_the_targets():
     targets = plan.targets()
     assert "results/areas.nc" in targets and "results/figures/fig7.pdf" in targets
     # every file the run writes: 4 x 3 chunks, 8 charts, 4 tau_e* files, areas.nc,
-    # 5 tables, 2 formats of every figure
+    # 5 tables, 2 formats of every figure; and the nonlinear model's 2 sways,
+    # 3 recovery chunks, recovery.nc and its table
     assert set(plan.data_files()) <= set(targets)
-    assert len(targets) == 12 + 8 + 4 + 1 + 5 + 2 * len(FIGURES) == len(set(targets))
+    n = 12 + 8 + 4 + 1 + 5 + 2 * len(FIGURES) + 2 + 3 + 1 + 1
+    assert len(targets) == n == len(set(targets))
 
 
 def test_fig3_marks_the_configured_points():
