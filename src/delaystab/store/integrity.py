@@ -4,8 +4,11 @@ Every result is written atomically, so a damaged file means outside harm (a full
 disk while copying, a truncated transfer, an editor). :func:`problem` says why a
 file cannot be used; :func:`quarantine` renames such files to ``*.damaged`` so that
 the next workflow run rebuilds them (every result file is a target of ``rule
-all``). :func:`file_sha256` fingerprints the chunk files that ``areas.nc`` indexes,
-so a reader can tell current results from leftovers.
+all``). :func:`content_sha256` fingerprints the chunk files that ``areas.nc``
+indexes, so a reader can tell current results from leftovers: it hashes what a file
+holds (every dataset and attribute) but not when it was written (the ``history``
+timestamp), so two runs that compute the same numbers, on a laptop or through
+SLURM, write the same index.
 """
 
 from __future__ import annotations
@@ -15,10 +18,12 @@ from collections.abc import Iterable
 from pathlib import Path
 
 import h5py
+import numpy as np
 
 __all__ = [
     "DamagedFileError",
     "StaleResultError",
+    "content_sha256",
     "file_sha256",
     "problem",
     "quarantine",
@@ -45,6 +50,55 @@ def file_sha256(path: str | Path) -> str:
     with open(path, "rb") as fh:
         for block in iter(lambda: fh.read(1 << 20), b""):
             h.update(block)
+    return h.hexdigest()
+
+
+#: Attributes left out of :func:`content_sha256`: when a file was written, not what
+#: it holds.
+UNHASHED_ATTRS = frozenset({"history"})
+
+
+def _hash_value(h, value) -> None:
+    if isinstance(value, bytes):
+        h.update(b"b" + value)
+    elif isinstance(value, str):
+        h.update(b"s" + value.encode())
+    else:
+        arr = np.asarray(value)
+        if arr.dtype.kind == "O":
+            for v in arr.ravel():
+                _hash_value(h, v)
+        else:
+            h.update(f"{arr.dtype.str}{arr.shape}".encode())
+            h.update(np.ascontiguousarray(arr).tobytes())
+
+
+def content_sha256(path: str | Path) -> str:
+    """SHA-256 of what an HDF5 file holds, independent of when it was written.
+
+    Hashes, in sorted order, the path, dtype, shape and raw bytes of every dataset
+    and the name and value of every attribute (of the root, groups and datasets)
+    except those in :data:`UNHASHED_ATTRS`. Files with the same numbers and
+    metadata have the same digest whatever their byte layout or write time.
+    """
+    h = hashlib.sha256()
+
+    def attrs(obj) -> None:
+        for key in sorted(obj.attrs):
+            if key not in UNHASHED_ATTRS:
+                h.update(b"@" + key.encode())
+                _hash_value(h, obj.attrs[key])
+
+    with h5py.File(path, "r") as f:
+        attrs(f)
+        names: list[str] = []
+        f.visit(names.append)
+        for name in sorted(names):
+            obj = f[name]
+            h.update(b"/" + name.encode())
+            if isinstance(obj, h5py.Dataset):
+                _hash_value(h, obj[()])
+            attrs(obj)
     return h.hexdigest()
 
 

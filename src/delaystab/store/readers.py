@@ -17,7 +17,13 @@ import h5py
 import numpy as np
 import xarray as xr
 
-from .integrity import DamagedFileError, StaleResultError, file_sha256, problem
+from .integrity import (
+    DamagedFileError,
+    StaleResultError,
+    content_sha256,
+    file_sha256,
+    problem,
+)
 from .layout import AREAS
 from .registry import attrs
 
@@ -61,7 +67,7 @@ def find_combination(
     """The chunk file and index that hold one (gains, τ_b, τ_e) combination.
 
     Only the chunk files that ``results/areas.nc`` indexes count, and each must
-    still be the file that was indexed (same SHA-256): leftovers of an earlier
+    still be the file that was indexed (same content digest): leftovers of an earlier
     configuration are never returned. Delays are matched to 1e-9 s.
 
     Raises
@@ -84,7 +90,8 @@ def find_combination(
         )
     sha = {root / rel: digest for rel, digest in index[gains]}
     path, i = locate(list(sha), tau_b, tau_e, where=f"gains={gains!r}", folder=areas)
-    if file_sha256(path) != sha[path]:
+    # a content digest; indexes written by earlier builds hold the file bytes' digest
+    if sha[path] not in (content_sha256(path), file_sha256(path)):
         raise StaleResultError(
             f"{path} is not the file {areas} was made from (it changed or is "
             "missing since): run snakemake again to bring them together"

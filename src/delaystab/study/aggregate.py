@@ -17,7 +17,7 @@ import numpy as np
 import xarray as xr
 
 from ..store.chunks import read_chunk
-from ..store.integrity import file_sha256
+from ..store.integrity import content_sha256
 from ..store.provenance import provenance_attrs
 from ..store.registry import attrs
 from .health import (
@@ -128,7 +128,11 @@ def aggregate(
 
 
 def chunk_index(chunk_files, names, results_dir) -> dict[str, list[list[str]]]:
-    """Gain set -> [[chunk file relative to ``results_dir``, its SHA-256], ...]."""
+    """Gain set -> [[chunk file relative to ``results_dir``, its digest], ...].
+
+    The digest is :func:`~delaystab.store.integrity.content_sha256`: the same
+    numbers give the same index on every machine and scheduler.
+    """
     out = {}
     for name in names:
         rows = []
@@ -136,7 +140,7 @@ def chunk_index(chunk_files, names, results_dir) -> dict[str, list[list[str]]]:
             rel = Path(path).resolve()
             if results_dir is not None:
                 rel = Path(os.path.relpath(rel, Path(results_dir).resolve()))
-            rows.append([rel.as_posix(), file_sha256(path)])
+            rows.append([rel.as_posix(), content_sha256(path)])
         out[name] = rows
     return out
 

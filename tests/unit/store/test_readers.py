@@ -15,6 +15,8 @@ from delaystab.store.chunks import read_chunk
 from delaystab.store.integrity import (
     DamagedFileError,
     StaleResultError,
+    content_sha256,
+    file_sha256,
     problem,
     quarantine,
 )
@@ -91,6 +93,26 @@ def test_a_chunk_changed_after_the_aggregate_is_stale(results_copy):
     path.unlink()
     with pytest.raises(KeyError, match=r"tau_e=0\.1"):
         open_margin_map(results_copy, "P0", 0.2, 0.1)
+
+
+def test_the_index_fingerprints_content_not_write_time(results_copy):
+    """A chunk rewritten with the same numbers (another run, a SLURM job) keeps the
+    index valid: the SLURM and the local run used to write different areas.nc."""
+    path = results_copy / "area_map" / "P0" / "chunk_0001.h5"
+    before_file, before = file_sha256(path), content_sha256(path)
+    with h5py.File(path, "a") as f:
+        f.attrs["history"] = "2031-01-01T00:00:00+00:00 delaystab: area map P0 chunk 1"
+    assert file_sha256(path) != before_file
+    assert content_sha256(path) == before
+    assert open_margin_map(results_copy, "P0", 0.2, 0.1).shape == (11, 11)
+    for change in ("attribute", "data"):
+        with h5py.File(path, "a") as f:
+            if change == "attribute":
+                f.attrs["gains"] = "P9"
+            else:
+                f.attrs["gains"] = "P0"
+                f["spectral_abscissa"][0, 0, 0] += 1e-15
+        assert content_sha256(path) != before, change
 
 
 def test_without_areas_nc_the_reader_says_what_to_run(results_copy):
