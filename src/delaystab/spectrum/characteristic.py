@@ -26,6 +26,7 @@ __all__ = [
     "PolishResult",
     "characteristic",
     "characteristic_derivative",
+    "deflated_newton",
     "newton_polish",
     "newton_polish_flat",
     "term_scale",
@@ -241,3 +242,57 @@ def newton_polish_flat(
         ~active & ~failed & np.isfinite(lam) & (res <= 1e-8 * term_scale(dde, lam))
     )
     return PolishResult(lam, res, converged, iterations)
+
+
+def deflated_newton(
+    dde: LinearDDE, lam0, known, *, tol: float = 1e-13, maxiter: int = 60
+) -> PolishResult:
+    r"""Newton's method on :math:`\Delta` deflated by roots already found.
+
+    Iterates on :math:`f(\lambda) = \Delta(\lambda) / \prod_j (\lambda - \rho_j)`,
+
+    .. math::
+
+        \lambda \leftarrow \lambda - \Bigl[\frac{\Delta'(\lambda)}
+            {\Delta(\lambda)} - \sum_j \frac{1}{\lambda - \rho_j}\Bigr]^{-1},
+
+    so that starts inside a cluster of roots are pushed away from the members
+    :math:`\rho_j` already known and converge to one that is missing. Same
+    stopping rules and convergence test (on :math:`\Delta` itself) as
+    :func:`newton_polish`.
+
+    Parameters
+    ----------
+    dde : LinearDDE
+        A 1-D batch of equations.
+    lam0 : complex array, shape ``dde.shape + (s,)``
+        Starts (NaN: none).
+    known : complex array, shape ``dde.shape + (f,)``
+        Roots to deflate per equation (NaN entries are ignored).
+    """
+    lam = np.array(lam0, dtype=complex)
+    rho = np.asarray(known, dtype=complex)[..., None, :]
+    active = np.isfinite(lam)
+    failed = ~active
+    for _ in range(maxiter):
+        f = characteristic(dde, lam)
+        fp = characteristic_derivative(dde, lam)
+        floor = np.abs(f) <= FLOOR_ULPS * np.finfo(float).eps * term_scale(dde, lam)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            poles = np.where(np.isfinite(rho), 1.0 / (lam[..., None] - rho), 0.0)
+            step = 1.0 / (fp / f - poles.sum(axis=-1))
+            size = np.abs(step)
+            limit = 10.0 * (1.0 + np.abs(lam))
+            step = np.where(size > limit, step * (limit / size), step)
+        failed |= active & ~np.isfinite(step) & ~floor
+        active &= ~failed
+        step = np.where(active & np.isfinite(step), step, 0.0)
+        lam = lam - step
+        active &= ~(floor | (np.abs(step) <= tol * (1.0 + np.abs(lam))))
+        if not active.any():
+            break
+    res = np.abs(characteristic(dde, lam))
+    converged = (
+        ~active & ~failed & np.isfinite(lam) & (res <= 1e-8 * term_scale(dde, lam))
+    )
+    return PolishResult(lam, res, converged, maxiter)

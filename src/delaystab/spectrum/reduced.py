@@ -81,7 +81,7 @@ import numpy as np
 from ..model.dde import LinearDDE
 from .characteristic import newton_polish_flat
 from .galerkin import CHUNK, DEFAULT_MODES, GalerkinOperator, galerkin_operator
-from .roots import RightmostResult, choose_rightmost, top_upper
+from .roots import RightmostResult, choose_rightmost, resolve_clusters, top_upper
 
 __all__ = [
     "ReducedOperator",
@@ -290,7 +290,8 @@ def _polish_chunk(part: LinearDDE, gal: np.ndarray, k: int, rtol: float):
         need[:, 0] = False
         rows, cols = np.nonzero(need)
         run(rows, cols)
-    return choose_rightmost(gal, pol_root, pol_res, pol_conv, done, k, rtol)
+    args = (gal, pol_root, pol_res, pol_conv, done, k, rtol)
+    return resolve_clusters(part, *args, choose_rightmost(*args))
 
 
 def rightmost_fast(

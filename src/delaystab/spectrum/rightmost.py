@@ -31,7 +31,7 @@ from .characteristic import newton_polish
 from .galerkin import DEFAULT_MODES, galerkin_eigenvalues, galerkin_operator
 from .reduced import rightmost_fast
 from .rootcount import count_roots_right_of
-from .roots import RightmostResult, choose_rightmost, upper_half
+from .roots import RightmostResult, choose_rightmost, resolve_clusters, upper_half
 
 __all__ = [
     "METHODS",
@@ -107,8 +107,9 @@ def rightmost(
             modes,
         )
     pol = newton_polish(dde, np.nan_to_num(gal, nan=0.0))
-    roots_sorted, residual, root, flagged = choose_rightmost(
-        gal, pol.root, pol.residual, pol.converged, True, k, rtol
+    args = (gal, pol.root, pol.residual, pol.converged, True, k, rtol)
+    roots_sorted, residual, root, flagged = resolve_clusters(
+        dde, *args, choose_rightmost(*args)
     )
     return RightmostResult(
         gal[..., :k], roots_sorted, residual, root, flagged, essential, modes

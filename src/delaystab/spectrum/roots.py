@@ -2,8 +2,15 @@
 
 Both engines of :func:`~delaystab.spectrum.rightmost.rightmost` (the reference
 ``"eig"`` path and the reduced ``"fast"`` path) hand their Newton-polished Galerkin
-candidates to :func:`choose_rightmost`, so "which root is reported and when is it
-flagged" is written once.
+candidates to :func:`choose_rightmost` and then to :func:`resolve_clusters`, so
+"which root is reported and when is it flagged" is written once.
+
+Near a multiple root the Galerkin eigenvalues of a cluster of close exact roots
+are perturbed by about the cluster's own size (a triple root spreads rounding
+errors to their cube root), so Newton from each of them can land on the same
+member twice and miss another one, possibly the rightmost. :func:`resolve_clusters`
+notices that (fewer distinct polished roots near the reported one than Galerkin
+eigenvalues there) and looks for the missing members by deflated Newton.
 """
 
 from __future__ import annotations
@@ -12,7 +19,22 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["RightmostResult", "choose_rightmost", "top_upper", "upper_half"]
+from ..model.dde import LinearDDE
+from .characteristic import deflated_newton
+
+__all__ = [
+    "SAME_ROOT",
+    "RightmostResult",
+    "choose_rightmost",
+    "resolve_clusters",
+    "top_upper",
+    "upper_half",
+]
+
+#: Two roots closer than ``SAME_ROOT * (1 + |λ|)`` count as one member of a
+#: cluster: the margin within which :func:`delaystab.spectrum.missed_roots` does
+#: not call a root missed.
+SAME_ROOT = 1e-6
 
 
 @dataclass(frozen=True, eq=False)
@@ -32,7 +54,9 @@ class RightmostResult:
         The rightmost exact root found (Im ≥ 0).
     flagged : bool ndarray, batch
         The rightmost Galerkin eigenvalue was spurious (polished far away or not at
-        all): the reported root is the best surviving candidate, to be confirmed by
+        all), or a cluster of Galerkin eigenvalues around the reported root could
+        not be matched with as many distinct exact roots (:func:`resolve_clusters`):
+        the reported root is the best surviving candidate, to be confirmed by
         :func:`delaystab.spectrum.rootcount.count_roots_right_of`.
     essential : float ndarray, batch
         Upper bound of the essential spectrum (``-inf`` for retarded equations).
@@ -130,8 +154,7 @@ def choose_rightmost(
         The ``k`` rightmost valid roots (decreasing real part), and per equation the
         residual at the reported root, the root, and the flag.
     """
-    near = np.abs(pol_root - gal) <= rtol * (1.0 + np.abs(gal))
-    valid = done & pol_conv & near & np.isfinite(gal)
+    valid = _valid(gal, pol_root, pol_conv, done, rtol)
     roots = np.where(valid, pol_root, np.nan + 0j)
     # Im >= 0 representative of each polished root
     roots = np.where(roots.imag < 0, roots.conj(), roots)
@@ -146,3 +169,161 @@ def choose_rightmost(
     order = np.argsort(-score, axis=-1, kind="stable")
     roots_sorted = np.take_along_axis(roots, order, axis=-1)[..., :k]
     return roots_sorted, residual, root, flagged
+
+
+def _valid(gal, pol_root, pol_conv, done, rtol) -> np.ndarray:
+    """Polished, converged, and within ``rtol * (1 + |λ_G|)`` of its start."""
+    near = np.abs(pol_root - gal) <= rtol * (1.0 + np.abs(gal))
+    return done & pol_conv & near & np.isfinite(gal)
+
+
+def _with_conjugates(z: np.ndarray, same: np.ndarray) -> np.ndarray:
+    """``z`` and, for entries off the real axis by more than ``same``, their
+    conjugates (NaN otherwise): every member of a conjugate-symmetric set."""
+    real = np.abs(z.imag) <= same[..., None]
+    return np.concatenate([z, np.where(real, np.nan + 0j, z.conj())], axis=-1)
+
+
+def _distinct(z: np.ndarray, same: np.ndarray) -> np.ndarray:
+    """Per row, how many finite entries of ``z`` differ by more than ``same``."""
+    d = np.abs(z[..., :, None] - z[..., None, :])
+    earlier = np.tril(np.ones(d.shape[-2:], bool), -1)
+    dup = np.any((d <= same[..., None, None]) & earlier, axis=-1)
+    return np.sum(np.isfinite(z) & ~dup, axis=-1)
+
+
+def _members(gal: np.ndarray, root: np.ndarray, radius: np.ndarray) -> np.ndarray:
+    """The Galerkin eigenvalues (both members of each pair) within ``radius`` of
+    ``root``, NaN elsewhere; shape rows + (2m,)."""
+    both = np.concatenate([gal, np.where(gal.imag != 0, gal.conj(), np.nan)], axis=-1)
+    inside = np.abs(both - root[..., None]) <= radius[..., None]
+    return np.where(inside, both, np.nan + 0j)
+
+
+def resolve_clusters(
+    dde: LinearDDE,
+    gal: np.ndarray,
+    pol_root: np.ndarray,
+    pol_res: np.ndarray,
+    pol_conv: np.ndarray,
+    done: np.ndarray | bool,
+    k: int,
+    rtol: float,
+    chosen: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray],
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    r"""Report the rightmost member of a cluster of roots, or flag the equation.
+
+    The *cluster* of the reported root :math:`\lambda^*` is the set of Galerkin
+    candidates (both members of each conjugate pair) within
+    :math:`r = ` ``rtol`` :math:`\cdot (1 + |\lambda^*|)` of it, the radius of
+    the validity test of :func:`choose_rightmost`. Where it holds more members than
+    there are distinct valid polished roots in it (two roots are distinct when
+    farther apart than :data:`SAME_ROOT` :math:`\cdot (1 + |\lambda^*|)`), a
+    member was missed: from every member, Newton's method on :math:`\Delta`
+    deflated by the roots found (:func:`~delaystab.spectrum.characteristic.
+    deflated_newton`) looks for another root in the cluster, one new root per
+    round, until the counts match or no start finds one. The new roots join the
+    candidates and :func:`choose_rightmost` picks again; where the counts still
+    differ the equation is ``flagged``. Only these few equations cost anything
+    beyond a comparison of the candidates.
+
+    Parameters
+    ----------
+    dde : LinearDDE
+        The equations (batch shape = ``gal.shape[:-1]``).
+    gal, pol_root, pol_res, pol_conv, done, k, rtol
+        As for :func:`choose_rightmost`.
+    chosen : tuple
+        What :func:`choose_rightmost` returned for these arguments.
+
+    Returns
+    -------
+    roots_sorted, residual, root, flagged
+        ``chosen``, updated where a cluster was resolved or flagged.
+    """
+    m = gal.shape[-1]
+    g = gal.reshape(-1, m)
+    rt = chosen[2].reshape(-1)
+    radius = rtol * (1.0 + np.abs(rt))
+    # cheap screen: another candidate (or the conjugate of one) near the root
+    dx = (g.real - rt.real[:, None]) ** 2
+    r2 = (radius**2)[:, None]
+    d = dx + (g.imag - rt.imag[:, None]) ** 2 <= r2
+    dc = (dx + (g.imag + rt.imag[:, None]) ** 2 <= r2) & (g.imag != 0)
+    rows = np.flatnonzero(np.count_nonzero(d, axis=-1) + np.count_nonzero(dc, -1) >= 2)
+    if rows.size == 0:  # the common case: nothing else near the reported root
+        return chosen
+
+    def sub(a: np.ndarray) -> np.ndarray:
+        return np.broadcast_to(a, gal.shape).reshape(-1, m)[rows]
+
+    members = _members(g[rows], rt[rows], radius[rows])
+    n_members = np.sum(np.isfinite(members), axis=-1)
+    valid = _valid(g[rows], sub(pol_root), sub(pol_conv), sub(done), rtol)
+    same = SAME_ROOT * (1.0 + np.abs(rt[rows]))
+    found = np.where(valid, sub(pol_root), np.nan + 0j)
+    found = np.where(found.imag < 0, found.conj(), found)
+    near = np.abs(found - rt[rows, None]) <= radius[rows, None]
+    found = _with_conjugates(np.where(near, found, np.nan + 0j), same)
+    short = valid.any(axis=-1) & (n_members > _distinct(found, same))
+    if not short.any():
+        return chosen
+    new, new_res, missing = _deflate(
+        dde.ravel()[rows[short]],
+        members[short],
+        found[short],
+        rt[rows[short]],
+        radius[rows[short]],
+        same[short],
+        n_members[short],
+    )
+    # the new roots join the candidates of their equations; pick again
+    has = np.isfinite(new)
+    aug = [sub(a)[short] for a in (gal, pol_root, pol_res, pol_conv, done)]
+    for i, extra in enumerate((new, new, new_res, has, has)):
+        aug[i] = np.concatenate([aug[i], extra], axis=-1)
+    rs, res, rt_new, _ = choose_rightmost(*aug, k, rtol)
+    roots_sorted, residual, root, flagged = (np.array(a) for a in chosen)
+    rows = rows[short]
+    roots_sorted.reshape(-1, roots_sorted.shape[-1])[rows] = rs
+    residual.reshape(-1)[rows] = res
+    root.reshape(-1)[rows] = rt_new
+    flagged.reshape(-1)[rows] |= missing
+    return roots_sorted, residual, root, flagged
+
+
+def _deflate(sub, starts, found, centre, radius, same, n_members):
+    """Deflated-Newton rounds for the rows of a short cluster (see
+    :func:`resolve_clusters`): the new roots (Im ≥ 0, NaN padded), their
+    residuals, and whether members are still missing."""
+    rounds = int(n_members.max())
+    new = np.full((centre.size, rounds), np.nan + 0j)
+    new_res = np.full(new.shape, np.inf)
+    active = np.ones(centre.size, bool)
+    for r in range(rounds):
+        idx = np.flatnonzero(active)
+        if idx.size == 0:
+            break
+        pr = deflated_newton(sub[idx], starts[idx], found[idx])
+        z = np.where(pr.root.imag < 0, pr.root.conj(), pr.root)
+        dist = np.abs(found[idx][:, None, :] - z[..., None])
+        fresh = (
+            pr.converged
+            & (np.abs(z - centre[idx, None]) <= 2.0 * radius[idx, None])
+            & ~np.any(dist <= same[idx, None, None], axis=-1)
+        )
+        score = np.where(fresh, z.real, -np.inf)
+        best = np.argmax(score, axis=-1)
+        got = np.isfinite(np.take_along_axis(score, best[:, None], -1)[:, 0])
+        pick = np.take_along_axis(z, best[:, None], -1)[:, 0]
+        pres = np.take_along_axis(pr.residual, best[:, None], -1)[:, 0]
+        hit = idx[got]
+        new[hit, r] = pick[got]
+        new_res[hit, r] = pres[got]
+        add = _with_conjugates(pick[got, None], same[hit])
+        found = np.concatenate([found, np.full((found.shape[0], 2), np.nan + 0j)], -1)
+        found[hit, -2:] = add
+        active[idx[~got]] = False
+        active[hit] = n_members[hit] > _distinct(found[hit], same[hit])
+    missing = n_members > _distinct(found, same)
+    return new, new_res, missing

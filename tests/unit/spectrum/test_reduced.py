@@ -26,7 +26,13 @@ from delaystab.model.paper import (
     TAU_E_RANGE,
 )
 from delaystab.spectrum import reduced as fastroots
-from delaystab.spectrum.characteristic import newton_polish, newton_polish_flat
+from delaystab.spectrum.characteristic import (
+    characteristic,
+    characteristic_derivative,
+    newton_polish,
+    newton_polish_flat,
+    term_scale,
+)
 from delaystab.spectrum.galerkin import galerkin_eigenvalues, galerkin_operator
 from delaystab.spectrum.reduced import (
     reduced_eigenvalues,
@@ -482,3 +488,176 @@ def test_cli_chart_method_and_bench(tmp_path, capsys):
     assert rep["threads"] == 1 and rep["grid_points"] == 144
     assert rep["worst_abs_error_spectral_abscissa"] <= TOL
     assert rep["points_root_differs"] == rep["points_flagged_differs"] == 0
+
+
+# ------------------------------------------------------------- root clusters
+def _assisted_G(lam, kpb, kdb, tb, te):
+    """J·Δ with the exoskeleton term removed, times e^(λτ_e): Δ = 0 on the real
+    axis exactly where K_pe + K_de λ = G(λ) (in extended precision)."""
+    c = BodyConstants()
+    lam = np.asarray(lam, np.longdouble)
+    a = np.longdouble(c.torque_scale) / np.longdouble(c.inertia)
+    E = np.longdouble(c.mass * c.gravity * c.length) / np.longdouble(c.inertia)
+    rest = -(lam**2) + E - a * (kpb + kdb * lam) * np.exp(-lam * np.longdouble(tb))
+    return np.longdouble(c.inertia) * rest * np.exp(lam * np.longdouble(te))
+
+
+def _secant_gains(r1, r3, kpb=1.8, kdb=1.0, tb=0.2, te=0.1):
+    """Gains whose line K_pe + K_de λ meets G at λ = r1 and λ = r3 (real roots)."""
+    g1, g3 = _assisted_G(r1, kpb, kdb, tb, te), _assisted_G(r3, kpb, kdb, tb, te)
+    kde = (g3 - g1) / (np.longdouble(r3) - np.longdouble(r1))
+    return float(g1 - kde * np.longdouble(r1)), float(kde)
+
+
+def _real_roots(kpe, kde, lo, hi, kpb=1.8, kdb=1.0, tb=0.2, te=0.1, n=20001):
+    """Every real root of Δ in [lo, hi], bisected in extended precision: the
+    independent reference (no Galerkin matrix, no Newton)."""
+
+    def h(x):
+        return _assisted_G(x, kpb, kdb, tb, te) - (
+            np.longdouble(kpe) + np.longdouble(kde) * np.asarray(x, np.longdouble)
+        )
+
+    x = np.linspace(np.longdouble(lo), np.longdouble(hi), n)
+    v = h(x) >= 0
+    out = []
+    for i in np.flatnonzero(v[1:] != v[:-1]):
+        a, b = x[i], x[i + 1]
+        for _ in range(80):
+            m = (a + b) / 2
+            if (h(m) >= 0) == (h(a) >= 0):
+                a = m
+            else:
+                b = m
+        out.append(float((a + b) / 2))
+    return np.array(out)
+
+
+def _conditioning(dde, root: float) -> float:
+    """How well a simple root is determined in double precision: Δ is evaluated
+    to about ε·(size of its terms), so the root to that over |Δ'| (times 20)."""
+    lam = np.asarray(root + 0j)
+    scale = float(term_scale(dde, lam))
+    slope = abs(complex(characteristic_derivative(dde, lam)))
+    return max(np.finfo(float).eps * scale / slope, 1e-12)
+
+
+#: The inflection point of G at P1, τ_b = 0.2 s, τ_e = 0.1 s: a triple real root.
+P1_TRIPLE = -1.4084918246799114
+
+
+def test_p1_triple_cluster_reports_the_rightmost_member():
+    """The issue's trap: three real roots within 7.5e-4 of each other at P1.
+
+    The fast engine's Galerkin eigenvalues there are a pair (Im 1e-4) and a real
+    one (rounding in the 15 × 15 eigenproblem is amplified to its cube root), which
+    Newton polished to the middle and left roots only. The cluster rule finds the
+    missing, rightmost one by deflated Newton. The roots are only determined to
+    about 3e-8 in double precision here (|Δ'| ~ 1e-7·|Δ'''|), so both paths are
+    checked against the extended-precision reference at that level.
+    """
+    kpe, kde = _secant_gains(-1.408869, -1.408121)
+    assert abs(kpe - 42.16224) < 1e-5 and abs(kde + 159.29653) < 1e-5  # the issue's
+    exact = _real_roots(kpe, kde, -1.42, -1.40)
+    assert exact.size == 3
+    np.testing.assert_allclose(exact, [-1.408869, -1.4084857, -1.408121], atol=1e-6)
+    dde = assisted_model(1.8, 1.0, 0.2, kpe, kde, 0.1)
+    atol = _conditioning(dde, exact.max())
+    assert 1e-8 < atol < 1e-6  # ill-conditioned, but far below the gaps (3.6e-4)
+    for method in ("fast", "eig"):
+        r = rightmost(dde, method=method, k=3)
+        assert abs(r.spectral_abscissa - exact.max()) < atol, method
+        assert not r.flagged
+        # all three members are reported, in order
+        np.testing.assert_allclose(np.sort(r.roots.real)[::-1], exact[::-1], atol=1e-7)
+    # the argument principle on the exact Δ: three roots right of the cluster's
+    # left side, none right of its right side; inside the cluster |Δ| is below
+    # its rounding floor on the line and the count says it cannot decide (-1)
+    assert count_roots_right_of(dde.shifted(-1.415)) == 3
+    assert count_roots_right_of(dde.shifted(-1.400)) == 0
+    assert count_roots_right_of(dde.shifted(-1.4083)) == -1
+
+
+@pytest.mark.parametrize("spread", [3e-4, 1e-3, 1e-2, 5e-2])
+def test_three_real_roots_around_the_inflection(spread):
+    """Secants across the inflection of G: three real roots, the right one found."""
+    kpe, kde = _secant_gains(P1_TRIPLE - spread, P1_TRIPLE + 1.2 * spread)
+    exact = _real_roots(kpe, kde, P1_TRIPLE - 3 * spread, P1_TRIPLE + 3 * spread)
+    assert exact.size == 3
+    dde = assisted_model(1.8, 1.0, 0.2, kpe, kde, 0.1)
+    atol = _conditioning(dde, exact.max())
+    assert atol < 1e-6
+    fast, ref = rightmost(dde, method="fast"), rightmost(dde, method="eig")
+    for r in (fast, ref):
+        assert abs(r.spectral_abscissa - exact.max()) < atol
+        assert not r.flagged
+    np.testing.assert_allclose(
+        fast.spectral_abscissa, ref.spectral_abscissa, rtol=0, atol=max(atol, TOL)
+    )
+
+
+def test_exact_triple_root_at_p1_within_its_conditioning():
+    """At the inflection itself both paths land within (ε·scale/|Δ'''|)^(1/3)."""
+    c = BodyConstants()
+    g = [float(_assisted_G(P1_TRIPLE + h, 1.8, 1.0, 0.2, 0.1)) for h in (-1e-4, 1e-4)]
+    kde = (g[1] - g[0]) / 2e-4
+    kpe = float(_assisted_G(P1_TRIPLE, 1.8, 1.0, 0.2, 0.1)) - kde * P1_TRIPLE
+    assert c.inertia > 0
+    dde = assisted_model(1.8, 1.0, 0.2, kpe, kde, 0.1)
+    for method in ("eig", "fast"):
+        r = rightmost(dde, method=method)
+        assert abs(r.spectral_abscissa - P1_TRIPLE) < 1e-3
+
+
+@pytest.mark.parametrize("gap", [1e-5, 1e-3, 1e-1])
+def test_two_close_real_roots(gap):
+    """A secant near a double root: exactly two close real roots, the right one."""
+    lam0 = -1.0
+    kpe, kde = _secant_gains(lam0 - gap / 2, lam0 + gap / 2, 2.13, 0.69, 0.2, 0.1)
+    exact = _real_roots(kpe, kde, lam0 - 0.5, lam0 + 0.5, 2.13, 0.69, 0.2, 0.1)
+    dde = _p0(kpe, kde)
+    assert exact.size == 2
+    atol = max(_conditioning(dde, exact.max()), TOL)
+    for method in ("fast", "eig"):
+        r = rightmost(dde, method=method)
+        assert abs(r.spectral_abscissa - exact.max()) < atol
+        assert not r.flagged
+
+
+def _real_root_and_pair(sigma, kpb=1.8, kdb=1.0, tb=0.2, te=0.1):
+    """Gains with a real root σ and a pair σ ± iω (equal real parts) and that ω.
+
+    K_pe + K_de λ = G(λ) at λ = σ and λ = σ + iω: the line gives
+    Re G(σ + iω) = G(σ), solved for the smallest ω > 0 by bisection.
+    """
+    from scipy.optimize import brentq
+
+    c = BodyConstants()
+    a = c.torque_scale / c.inertia
+
+    def G(lam):
+        rest = -(lam**2) + c.E - a * (kpb + kdb * lam) * np.exp(-lam * tb)
+        return c.inertia * rest * np.exp(lam * te)
+
+    w = np.linspace(1e-4, 40, 40001)
+    f = G(sigma + 1j * w).real - G(sigma).real
+    i = np.flatnonzero(np.sign(f[1:]) != np.sign(f[:-1]))[0]
+    om = brentq(lambda x: G(sigma + 1j * x).real - G(sigma).real, w[i], w[i + 1])
+    kde = G(sigma + 1j * om).imag / om
+    return float(G(sigma).real - kde * sigma), float(kde), om
+
+
+@pytest.mark.parametrize("sigma", [-1.405, -1.40, -1.3, -1.0, -0.5])
+def test_real_root_and_pair_with_equal_real_parts(sigma):
+    """A real root and a pair tied for rightmost (the kink of α at an optimum)."""
+    kpe, kde, om = _real_root_and_pair(sigma)
+    dde = assisted_model(1.8, 1.0, 0.2, kpe, kde, 0.1)
+    for lam in (sigma, sigma + 1j * om):  # both are exact roots
+        assert abs(complex(characteristic(dde, np.asarray(lam + 0j)))) < 1e-9
+    fast, ref = rightmost(dde, method="fast"), rightmost(dde, method="eig")
+    if count_roots_right_of(dde.shifted(sigma + 1e-6)) == 0:  # the tie is rightmost
+        for r in (fast, ref):
+            assert abs(r.spectral_abscissa - sigma) < 1e-8
+        assert count_roots_right_of(dde.shifted(sigma - 1e-6)) == 3
+    _assert_same(fast, ref, tie_gap=1e-8)
+    assert not fast.flagged and not ref.flagged
