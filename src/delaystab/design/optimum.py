@@ -1,0 +1,277 @@
+"""Optimal exoskeleton gains: the smallest spectral abscissa, found and verified.
+
+α(K_pe, K_de) is nonsmooth: at an optimum several roots share the rightmost real
+part. :func:`optimal_gains` compares
+
+* the best point of a margin map (α on a grid over the stable set's bounding box,
+  or the map the area-map job already computed);
+* the exact multiple-root points of :mod:`~delaystab.design.multiple`: triple
+  real roots and, in the first quadrant, double real roots on the edges;
+* a local nonsmooth search (a pattern search on the verified α,
+  :func:`~delaystab.design.verify.verified_abscissa`, from the best of those),
+  whose end point's active set of roots is then solved exactly
+  (:func:`~delaystab.design.multiple.refine`),
+
+and reports the best, with the kind of optimum it is. The reported α is checked
+by :func:`~delaystab.design.verify.certify` and is never below what the Galerkin
+paths find at the reported gains.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..geometry.outline import padded_window
+from ..geometry.regions import StableRegion, exoskeleton_region
+from ..model.models import BodyConstants
+from ..spectrum.rightmost import rightmost
+from .multiple import (
+    Candidate,
+    active_set,
+    edge_double_roots,
+    kind_name,
+    refine,
+    triple_roots,
+)
+from .results import Optimum
+from .structure import ExoPlane, exo_plane
+from .valley import follow_valley
+from .verify import certify, verified_abscissa
+
+__all__ = ["optimal_gains", "pattern_search"]
+
+
+def pattern_search(f, x0, f0, step, lower, upper, *, points: int, rounds: int):
+    """Minimize ``f`` (vectorized over points) by a shrinking stencil search.
+
+    Each round evaluates a ``points`` × ``points`` stencil of half-width ``step``
+    around the best point (clipped to the bounds); it moves to a better point,
+    and the stencil shrinks by 3 when the best point is inside it (or nothing is
+    better). Derivative-free, so kinks of α do not stall it the way they stall a
+    gradient method. Returns the best point and value.
+    """
+    x, fx = np.asarray(x0, float), float(f0)
+    h = np.asarray(step, float)
+    offs = np.linspace(-1.0, 1.0, points)
+    for _ in range(rounds):
+        X = np.clip(x[0] + offs[:, None] * h[0] + 0 * offs, lower[0], upper[0])
+        Y = np.clip(x[1] + 0 * offs[:, None] + offs * h[1], lower[1], upper[1])
+        vals = f(X.ravel(), Y.ravel())
+        i = int(np.argmin(vals))
+        border = i // points in (0, points - 1) or i % points in (0, points - 1)
+        if vals[i] < fx:
+            x, fx = np.array([X.flat[i], Y.flat[i]]), float(vals[i])
+            if not border:
+                h = h / 3.0
+        else:
+            h = h / 3.0
+        if np.all(h <= 1e-10 * (1.0 + np.abs(x))):
+            break
+    return x, fx
+
+
+def _bounds(window: str) -> tuple[np.ndarray, np.ndarray]:
+    lo = 0.0 if window == "first-quadrant" else -np.inf
+    return np.array([lo, lo]), np.array([np.inf, np.inf])
+
+
+def _fixed(kpe: float, kde: float, window: str) -> tuple[str, ...]:
+    if window != "first-quadrant":
+        return ()
+    return tuple(n for n, v in (("Kpe", kpe), ("Kde", kde)) if v == 0.0)
+
+
+def _start_map(plane, region: StableRegion, window, grid, modes):
+    """α on a ``grid`` × ``grid`` map over the stable set's padded bounding box."""
+    box = region.frame if region.empty else region.bbox
+    x0, x1, y0, y1 = padded_window(box, nonnegative=window == "first-quadrant")
+    kpe, kde = np.linspace(x0, x1, grid), np.linspace(y0, y1, grid)
+    P, D = np.meshgrid(kpe, kde, indexing="ij")
+    return kpe, kde, verified_abscissa(plane.model(P, D), modes)
+
+
+def _local_minima(alpha: np.ndarray, n: int) -> list[tuple[int, int]]:
+    """Up to ``n`` grid points no larger than their 8 neighbours, lowest first."""
+    a = np.where(np.isfinite(alpha), alpha, np.inf)
+    pad = np.pad(a, 1, constant_values=np.inf)
+    rows, cols = a.shape
+    is_min = np.isfinite(a)
+    for di in (-1, 0, 1):
+        for dj in (-1, 0, 1):
+            if di or dj:
+                is_min &= a <= pad[1 + di : 1 + di + rows, 1 + dj : 1 + dj + cols]
+    idx = np.argwhere(is_min)
+    idx = idx[np.argsort(a[is_min], kind="stable")][:n]
+    if idx.size == 0:
+        idx = np.array([np.unravel_index(int(np.argmin(a)), a.shape)])
+    return [(int(i), int(j)) for i, j in idx]
+
+
+def _searched(plane: ExoPlane, kpe, kde, alpha, window, modes, rounds, starts):
+    """Pattern searches from the best local minima of the map, and the exact
+    multiple-root points their ends lead to."""
+    lower, upper = _bounds(window)
+    step = np.array([np.ptp(kpe), np.ptp(kde)]) / max(len(kpe) - 1, 1)
+
+    def f(u, v):
+        return verified_abscissa(plane.model(u, v), modes)
+
+    out = []
+    for i, j in _local_minima(alpha, starts):
+        x, fx = pattern_search(
+            f,
+            (kpe[i], kde[j]),
+            alpha[i, j],
+            step,
+            lower,
+            upper,
+            points=5,
+            rounds=rounds,
+        )
+        out.append(("search", float(x[0]), float(x[1]), float(fx), None))
+        out += [
+            ("exact", c.Kpe, c.Kde, c.sigma, c)
+            for c in _exact_near(plane, x, fx, window, modes)
+        ]
+    return out
+
+
+def _exact_near(plane: ExoPlane, x, fx, window, modes) -> list[Candidate]:
+    """Square active sets at a searched point, solved; a set one condition short
+    is a valley, followed to its end (:func:`.valley.follow_valley`)."""
+    if not np.isfinite(fx):
+        return []
+    r = rightmost(plane.model(x[0], x[1]), modes, k=6, candidates=8)
+    roots = np.asarray(r.roots)
+    fixed = _fixed(float(x[0]), float(x[1]), window)
+    out, tried = [], set()
+    for tol in (1e-6, 1e-4, 1e-3, 1e-2):
+        s, sigma, omegas = active_set(roots, fx, tol * (1 + abs(fx)), 1e-2, fixed)
+        if s in tried:
+            continue
+        tried.add(s)
+        if s.square:
+            c = refine(plane, float(x[0]), float(x[1]), s, sigma, omegas)
+        else:
+            c = refine(
+                plane, float(x[0]), float(x[1]), s, sigma, omegas, fix_sigma=True
+            )
+            c = follow_valley(plane, s, c, window, modes) if c is not None else None
+        if c is not None:
+            out.append(c)
+    return out
+
+
+def _in_window(c: Candidate, window: str) -> bool:
+    return window == "plane" or (c.Kpe >= 0.0 and c.Kde >= 0.0)
+
+
+def optimal_gains(
+    Kpb_bar: float,
+    Kdb_bar: float,
+    tau_b: float,
+    tau_e: float,
+    *,
+    window: str = "first-quadrant",
+    constants: BodyConstants | None = None,
+    modes: int,
+    grid: int,
+    rounds: int,
+    starts: int = 3,
+    start_map: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None,
+    region: StableRegion | None = None,
+) -> Optimum:
+    """Exoskeleton gains of the smallest spectral abscissa (fastest decay).
+
+    Parameters
+    ----------
+    Kpb_bar, Kdb_bar, tau_b, tau_e : float
+        The wearer's reflex gains and delay, the device's delay (s).
+    window : {"first-quadrant", "plane"}
+        Gains K_pe, K_de ≥ 0 (the paper's domain) or the whole plane.
+    constants : BodyConstants, optional
+    modes : int
+        Galerkin order N of the rightmost-root engine.
+    grid : int
+        Points per axis of the starting margin map (ignored with ``start_map``).
+    rounds : int
+        Largest number of rounds of each pattern search.
+    starts : int
+        Pattern searches start from this many local minima of the map.
+    start_map : (Kpe, Kde, alpha), optional
+        A margin map already computed (axes and α of shape (len(Kpe), len(Kde))).
+    region : StableRegion, optional
+        The exact stable set in ``window``, if already computed (sets the map's
+        window and the range of the multiple-root scans).
+
+    Returns
+    -------
+    Optimum
+    """
+    plane = exo_plane(Kpb_bar, Kdb_bar, tau_b, tau_e, constants)
+    if start_map is None:
+        if region is None:
+            region = exoskeleton_region(
+                Kpb_bar, Kdb_bar, tau_b, tau_e, window=window, constants=constants
+            )
+        start_map = _start_map(plane, region, window, grid, modes)
+    kpe, kde, alpha = (np.asarray(a, float) for a in start_map)
+    lo = float(np.nanmin(np.where(np.isfinite(alpha), alpha, np.nan))) - 5.0
+    exact = [
+        c
+        for c in (*triple_roots(plane, lo, 2.0), *edge_double_roots(plane, lo, 2.0))
+        if _in_window(c, window) and np.isfinite(c.Kpe) and np.isfinite(c.Kde)
+    ]
+    i, j = np.unravel_index(int(np.argmin(alpha)), alpha.shape)
+    points = [("map", float(kpe[i]), float(kde[j]), float(alpha[i, j]), None)]
+    points += [("exact", c.Kpe, c.Kde, c.sigma, c) for c in exact]
+    points += _searched(plane, kpe, kde, alpha, window, modes, rounds, starts)
+    return _best(plane, points, window, modes)
+
+
+def _best(plane: ExoPlane, points, window: str, modes: int) -> Optimum:
+    """The candidate of smallest verified α; exact solves count only where their
+    multiple root is the rightmost (α within 1e-6 of σ)."""
+    u = np.array([p[1] for p in points])
+    v = np.array([p[2] for p in points])
+    alpha = verified_abscissa(plane.model(u, v), modes)
+    score = []
+    for (what, _, _, sigma, _), a in zip(points, alpha, strict=True):
+        # a root cluster at σ is only resolved to ~(ε·scale)^(1/3): 1e-3
+        if what == "exact" and not abs(a - sigma) <= 1e-3 * (1 + abs(sigma)):
+            score.append(np.inf)  # the multiple root is not the rightmost there
+        else:
+            score.append(max(a, sigma))
+    order = np.argsort(score, kind="stable")
+    for k in order:
+        what, kpe, kde, sigma, cand = points[k]
+        if not np.isfinite(score[k]):
+            break
+        a, ver = certify(plane.model(kpe, kde), score[k], modes)
+        if ver.verified or ver.margin is not None or k == order[-1]:
+            return _optimum(plane, kpe, kde, a, ver, cand, window, modes, len(points))
+    kpe, kde = points[order[0]][1], points[order[0]][2]
+    a, ver = certify(plane.model(kpe, kde), float(alpha[order[0]]), modes)
+    return _optimum(plane, kpe, kde, a, ver, None, window, modes, len(points))
+
+
+def _optimum(plane, kpe, kde, alpha, ver, cand, window, modes, n) -> Optimum:
+    if cand is not None:
+        return Optimum(
+            kpe, kde, alpha, cand.kind, ver, window, cand.residual, cand.roots, n
+        )
+    r = rightmost(plane.model(kpe, kde), modes, k=6, candidates=8)
+    s, _, _ = active_set(
+        np.asarray(r.roots),
+        alpha,
+        1e-6 * (1 + abs(alpha)),
+        1e-2,
+        _fixed(kpe, kde, window),
+    )
+    kind = kind_name(s) + " (local search)"
+    roots = tuple(
+        complex(z)
+        for z in np.asarray(r.roots)
+        if np.isfinite(z) and z.real >= alpha - 1e-6 * (1 + abs(alpha))
+    )
+    return Optimum(kpe, kde, alpha, kind, ver, window, float("nan"), roots, n)

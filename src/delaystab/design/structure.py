@@ -1,0 +1,166 @@
+"""The affine structure of the characteristic function in the exoskeleton gains.
+
+With the exoskeleton term's coefficients :math:`(x, y) = (P_e, D_e)` free
+(:func:`~delaystab.geometry.regions.exoskeleton_model`; user gains
+:math:`K_{pe} = J(x - o_x)`, :math:`K_{de} = J(y - o_y)`),
+
+.. math::
+
+    \\Delta(\\lambda; x, y) = R(\\lambda) - (x + y\\lambda)\\,e^{-\\lambda\\tau_e},
+    \\qquad G(\\lambda) = R(\\lambda)\\,e^{\\lambda\\tau_e},
+
+so :math:`\\lambda` is a root exactly where the line :math:`x + y\\lambda` meets
+:math:`G(\\lambda)`. For real :math:`\\lambda` this makes the multiple real roots
+explicit: a double root at :math:`\\lambda` needs :math:`y = G'(\\lambda)`,
+:math:`x = G(\\lambda) - \\lambda G'(\\lambda)`, and a triple root in addition
+:math:`G''(\\lambda) = 0`. This module evaluates :math:`\\Delta^{(n)}` and
+:math:`G^{(n)}` in closed form and solves those conditions.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from math import comb
+
+import numpy as np
+from scipy.optimize import brentq
+
+from ..geometry.axes import GainAxes
+from ..geometry.regions import exoskeleton_model
+from ..model.dde import LinearDDE
+from ..model.models import BodyConstants
+
+__all__ = [
+    "ExoPlane",
+    "derivatives",
+    "exo_plane",
+    "scan_roots",
+]
+
+
+def derivatives(dde: LinearDDE, lam, order: int) -> np.ndarray:
+    """:math:`\\Delta^{(n)}(\\lambda)` for :math:`n = 0..` ``order``.
+
+    With :math:`q_k = P_k + D_k\\lambda + A_k\\lambda^2`,
+
+    .. math::
+
+        \\frac{d^n}{d\\lambda^n} q_k e^{-\\lambda\\tau_k}
+        = \\sum_{i=0}^{\\min(n, 2)} \\binom{n}{i} q_k^{(i)}(\\lambda)
+          (-\\tau_k)^{n-i} e^{-\\lambda\\tau_k}.
+
+    ``dde`` is one equation; ``lam`` any shape. Returns shape
+    ``(order + 1,) + lam.shape``.
+    """
+    lam = np.asarray(lam, dtype=complex)
+    taus = np.asarray(dde.delays)
+    P, D, A = (np.asarray(a, float).reshape(-1) for a in (dde.P, dde.D, dde.A))
+    lk = lam[..., None]
+    q = (P + (D + A * lk) * lk, D + 2.0 * A * lk, 2.0 * A + 0.0 * lk)
+    e = np.exp(-lk * taus)
+    out = []
+    for n in range(order + 1):
+        delayed = sum(
+            comb(n, i) * q[i] * (-taus) ** (n - i) for i in range(min(n, 2) + 1)
+        )
+        poly = (
+            -(lam**2) + float(dde.c1) * lam + float(dde.c0)
+            if n == 0
+            else (
+                -2.0 * lam + float(dde.c1)
+                if n == 1
+                else np.full(lam.shape, -2.0 * (n == 2))
+            )
+        )
+        out.append(poly - np.sum(delayed * e, axis=-1))
+    return np.array(out)
+
+
+@dataclass(frozen=True, eq=False)
+class ExoPlane:
+    """One assisted model with its exoskeleton gains free (see module doc).
+
+    Attributes
+    ----------
+    dde : LinearDDE
+        The equation with exoskeleton gains 0 (reflex offset kept when merged).
+    term : int
+        Index of the exoskeleton's delay term.
+    axes : GainAxes
+        Coefficients ↔ :math:`(K_{pe}, K_{de})`.
+    rest : LinearDDE
+        The equation without the term's P and D: its Δ is :math:`R`.
+    tau : float
+        :math:`\\tau_e` in s.
+    """
+
+    dde: LinearDDE
+    term: int
+    axes: GainAxes
+    rest: LinearDDE
+    tau: float
+
+    def model(self, Kpe, Kde) -> LinearDDE:
+        """The equations at user gains (broadcast)."""
+        x, y = self.axes.to_model(Kpe, Kde)
+        return self.dde.with_term(self.term, x, y)
+
+    def G(self, lam, order: int = 0) -> np.ndarray:
+        """:math:`G^{(n)}(\\lambda)`, :math:`n = 0..` ``order`` (shape
+        ``(order + 1,) + lam.shape``)."""
+        lam = np.asarray(lam, dtype=complex)
+        R = derivatives(self.rest, lam, order)
+        e = np.exp(lam * self.tau)
+        return np.array(
+            [
+                sum(comb(n, i) * R[i] * self.tau ** (n - i) for i in range(n + 1)) * e
+                for n in range(order + 1)
+            ]
+        )
+
+    def derivatives(self, Kpe, Kde, lam, order: int) -> np.ndarray:
+        """:math:`\\Delta^{(n)}(\\lambda)` at user gains, :math:`n = 0..` ``order``:
+        :math:`R^{(n)} - [(x + y\\lambda)(-\tau)^n + n y (-\tau)^{n-1}]
+        e^{-\\lambda\tau}` (no :class:`LinearDDE` built: cheap inside solvers)."""
+        x, y = (float(v) for v in self.axes.to_model(Kpe, Kde))
+        lam = np.asarray(lam, dtype=complex)
+        R = derivatives(self.rest, lam, order)
+        e = np.exp(-lam * self.tau)
+        t = -self.tau
+        exo = [
+            ((x + y * lam) * t**n + (n * y * t ** (n - 1) if n else 0.0)) * e
+            for n in range(order + 1)
+        ]
+        return R - np.array(exo)
+
+    def line_through(self, lam: float) -> tuple[float, float]:
+        """User gains with a double real root at ``lam``: the tangent of G."""
+        g = self.G(lam, 1).real
+        x, y = g[0] - lam * g[1], g[1]
+        u, v = self.axes.to_user(x, y)
+        return float(u), float(v)
+
+
+def exo_plane(
+    Kpb_bar: float,
+    Kdb_bar: float,
+    tau_b: float,
+    tau_e: float,
+    constants: BodyConstants | None = None,
+) -> ExoPlane:
+    """The :class:`ExoPlane` of the assisted model (eq. 27)."""
+    dde, term, axes = exoskeleton_model(Kpb_bar, Kdb_bar, tau_b, tau_e, constants)
+    rest = dde.with_term(term, 0.0, 0.0)
+    return ExoPlane(dde, term, axes, rest, float(dde.delays[term]))
+
+
+def scan_roots(f, lo: float, hi: float, n: int) -> list[float]:
+    """Every sign change of the real function ``f`` (vectorized) on ``n`` samples
+    of [lo, hi], refined by Brent's method."""
+    x = np.linspace(lo, hi, n)
+    v = f(x)
+    out = []
+    for i in np.flatnonzero(np.sign(v[1:]) * np.sign(v[:-1]) < 0):
+        out.append(float(brentq(f, x[i], x[i + 1], xtol=1e-15, rtol=1e-15)))
+    out += [float(x[i]) for i in np.flatnonzero(v == 0)]
+    return out
