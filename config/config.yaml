@@ -70,6 +70,15 @@ tau_e_max:             # largest tolerable exoskeleton delay against tau_b
                        # change bisected to 1e-5 s; stabilizable intervals shorter
                        # than the scan step (10 ms) can be missed
 
+design:                # exoskeleton design (issue 11), computed by the area-map jobs
+  enabled: true        # false: no design.nc / design.csv / design figures
+  grid: 41             # starting map of the `design` command (points per axis); the
+                       # pipeline starts from the area map's margin map
+  starts: 3            # local searches from this many local minima of the map
+  rounds: 60           # largest number of rounds of each local pattern search
+  tau_max: 1.0         # delay margins searched over (0, tau_max] s
+  gain_max: 50.0       # gain margins searched over factors [0, gain_max]
+
 figures:
   formats: [png, pdf]
   dpi: 150

@@ -240,6 +240,51 @@ properties:
         minimum: 10
         maximum: 100000
         default: 100
+  design:
+    description: >
+      Exoskeleton design (issue 11): per (gains, tau_b, tau_e) of the area map,
+      the first-quadrant gains of smallest spectral abscissa, its kind and
+      certificate, and the tau_e, tau_b and gain margins there; computed by the
+      area-map jobs from their margin maps (so editing a key here reruns them).
+      The design and margins commands take their defaults from here too.
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      enabled:
+        description: >
+          Compute the design outputs (results/design.nc, tables/design.csv and
+          their figures); false leaves the area-map jobs as they were.
+        type: boolean
+        default: true
+      grid:
+        description: >
+          Points per gain axis of the starting margin map of the design command
+          (the pipeline starts from the area map's own margin map instead).
+        type: integer
+        minimum: 5
+        maximum: 1001
+        default: 41
+      starts:
+        description: Local searches start from this many local minima of the map.
+        type: integer
+        minimum: 1
+        maximum: 20
+        default: 3
+      rounds:
+        description: Largest number of rounds of each local pattern search.
+        type: integer
+        minimum: 1
+        maximum: 1000
+        default: 60
+      tau_max:
+        description: Delay margins are searched over (0, tau_max] (s).
+        $ref: "#/$defs/posnum"
+        default: 1.0
+      gain_max:
+        description: Gain margins are searched over factors [0, gain_max].
+        $ref: "#/$defs/posnum"
+        default: 50.0
   figures:
     description: Figure files.
     type: object

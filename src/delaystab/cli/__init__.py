@@ -11,13 +11,13 @@ import sys
 from collections.abc import Callable, Sequence
 
 from .._version import __version__
-from . import benchmarks, regions, roots
+from . import benchmarks, design, regions, roots
 from .args import Parser, UsageError
 
 __all__ = ["build_parser", "main"]
 
 #: The modules that add commands, in the order of ``--help``.
-COMMANDS = (roots, regions, benchmarks)
+COMMANDS = (roots, regions, design, benchmarks)
 
 
 def build_parser() -> argparse.ArgumentParser:

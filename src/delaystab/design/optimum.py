@@ -65,7 +65,7 @@ def pattern_search(f, x0, f0, step, lower, upper, *, points: int, rounds: int):
                 h = h / 3.0
         else:
             h = h / 3.0
-        if np.all(h <= 1e-10 * (1.0 + np.abs(x))):
+        if np.all(h <= 1e-9 * (1.0 + np.abs(x))):
             break
     return x, fx
 

@@ -36,13 +36,13 @@ def follow_valley(
     window: str,
     modes: int,
     *,
-    steps: int = 40,
+    steps: int = 24,
 ) -> Candidate | None:
     """The end of the valley of active set ``s`` below ``start`` (σ decreasing),
     solved as the square active set found there; ``None`` if it cannot be."""
     good, d = start, 1e-3 * (1 + abs(start.sigma))
     bad_sigma = None
-    for _ in range(steps):
+    for _ in range(steps):  # doubling steps down the valley
         c = _at(plane, s, good, good.sigma - d)
         if _ok(plane, c, window, modes):
             good, d = c, 2.0 * d
@@ -51,14 +51,14 @@ def follow_valley(
             break
     if bad_sigma is None:
         return None
-    for _ in range(40):  # bisect the end of the valley in σ
+    for _ in range(40):  # bisect its end in σ (the exact solve finishes it)
         mid = 0.5 * (good.sigma + bad_sigma)
         c = _at(plane, s, good, mid)
         if _ok(plane, c, window, modes):
             good = c
         else:
             bad_sigma = mid
-        if good.sigma - bad_sigma <= 1e-8 * (1 + abs(good.sigma)):
+        if good.sigma - bad_sigma <= 1e-7 * (1 + abs(good.sigma)):
             break
     return _close(plane, good, window, modes)
 
