@@ -13,3 +13,6 @@ tau_e_max:
 figures:
   formats: [png, pdf]
   dpi: 80
+design:
+  starts: 1
+  rounds: 20

@@ -37,3 +37,25 @@ rule aggregate_areas:
         spec=to_params(PLAN.aggregate_spec()),
     script:
         "../../scripts/aggregate_areas.py"
+
+
+# Exoskeleton design (issue 11): the optimum of every combination, computed by
+# the area-map jobs (from their margin maps), stacked here. Only with
+# design.enabled.
+if PLAN.design_enabled:
+
+    rule aggregate_design:
+        input:
+            unpack(aggregate_inputs),
+        output:
+            nc="results/design.nc",
+            csv="results/tables/design.csv",
+        log:
+            "logs/aggregate_design.log",
+        localrule: True
+        conda:
+            "../envs/delaystab.yaml"
+        params:
+            spec=to_params(PLAN.design_aggregate_spec()),
+        script:
+            "../../scripts/aggregate_design.py"

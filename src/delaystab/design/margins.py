@@ -62,6 +62,8 @@ def delay_crossings(
     axis (sorted). ``bounds`` = (b0, b1) with
     :math:`|R(i\\omega)| \\ge \\omega^2 - b_1\\omega - b_0`; ``tau_other`` the
     largest delay inside R (sets the sampling)."""
+    if P == 0.0 and D == 0.0:  # no delayed term: its delay changes nothing
+        return np.zeros(0)
     b0, b1 = bounds
     wmax = _omega_max(b0 + abs(P), b1 + abs(D))
     n = _samples(wmax, max(tau_other, 1e-3))
@@ -91,6 +93,8 @@ def gain_crossings(
 ) -> np.ndarray:
     """Every factor k in [0, ``k_max``] at which a root of
     :math:`D_0(\\lambda) - k(P + D\\lambda)e^{-\\lambda\\tau}` is on the axis."""
+    if P == 0.0 and D == 0.0:  # no exoskeleton: nothing to scale
+        return np.zeros(0)
     b0, b1 = bounds
     wmax = _omega_max(b0 + k_max * abs(P), b1 + k_max * abs(D))
     n = _samples(wmax, max(tau_other, tau))

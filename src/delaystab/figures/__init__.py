@@ -12,7 +12,7 @@ from typing import Any
 
 from matplotlib.figure import Figure
 
-from . import charts, studies
+from . import charts, design, studies
 from .common import save
 
 __all__ = ["MAKERS", "draw_figure"]
@@ -27,6 +27,8 @@ MAKERS: dict[str, Callable[..., Figure]] = {
     "fig6": studies.fig6,
     "fig7": studies.fig7,
     "tau_e_max": studies.tau_e_max,
+    "design": design.design,
+    "design_margin": design.design_margin,
 }
 
 

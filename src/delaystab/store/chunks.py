@@ -5,6 +5,10 @@ combination of the chunk); the closed-form boundary of combination ``i`` in
 ``boundary/{i:03d}`` and the outline of its stable set in ``outline/{i:03d}``, each
 an (m, 2) array of (K_pe, K_de) in N·m/rad and N·m·s/rad with NaN rows between
 pieces. Metadata of every dataset comes from :mod:`~delaystab.store.registry`.
+
+With the design outputs on (issue 11) a chunk also holds, per combination, the
+optimum of :data:`DESIGN` (written only when given: files without them are the
+files of before, dataset for dataset).
 """
 
 from __future__ import annotations
@@ -18,7 +22,14 @@ import numpy as np
 from .atomic import atomic_path
 from .registry import VARIABLES
 
-__all__ = ["ARRAYS", "CHUNK_FORMAT", "SCALARS", "read_chunk", "write_chunk"]
+__all__ = [
+    "ARRAYS",
+    "CHUNK_FORMAT",
+    "DESIGN",
+    "SCALARS",
+    "read_chunk",
+    "write_chunk",
+]
 
 #: Format version of the chunk files (2: ``outline`` group added).
 CHUNK_FORMAT = 2
@@ -38,6 +49,22 @@ SCALARS = (
 )
 #: Per-combination arrays (the margin map and its axes), compressed.
 ARRAYS = ("Kpe", "Kde", "spectral_abscissa", "frequency")
+#: Per-combination results of the design (optional; ``kind`` is a string).
+DESIGN = (
+    "Kpe_opt",
+    "Kde_opt",
+    "alpha_opt",
+    "kind",
+    "verified",
+    "verified_margin",
+    "equations_residual",
+    "tau_e_lower",
+    "tau_e_upper",
+    "tau_b_lower",
+    "tau_b_upper",
+    "gain_lower",
+    "gain_upper",
+)
 #: Groups of per-combination polylines.
 POLYLINES = ("boundary", "outline")
 
@@ -56,7 +83,7 @@ def write_chunk(
         Target file.
     fields : mapping
         Every name of :data:`SCALARS` (shape ``(n,)``) and :data:`ARRAYS`
-        (leading axis ``n``).
+        (leading axis ``n``); those of :data:`DESIGN` if the design was computed.
     polylines : mapping
         ``boundary`` and ``outline``: ``n`` arrays of shape (m, 2) each.
     attrs : mapping
@@ -80,7 +107,13 @@ def write_chunk(
             g = f.create_group(group)
             for i, line in enumerate(polylines[group]):
                 g.create_dataset(f"{i:03d}", data=line, track_times=False)
-        for name in (*SCALARS, *ARRAYS):
+        design = [n for n in DESIGN if n in fields]
+        for name in design:
+            data = np.asarray(fields[name])
+            if data.dtype.kind in "OUS":
+                data = data.astype(h5py.string_dtype())
+            f.create_dataset(name, data=data, track_times=False)
+        for name in (*SCALARS, *ARRAYS, *design):
             f[name].attrs.update(VARIABLES[name].attrs)
 
 
@@ -88,6 +121,10 @@ def read_chunk(path) -> dict[str, Any]:
     """A chunk file as a dict of arrays, the polyline lists, and ``attrs``."""
     with h5py.File(path, "r") as f:
         out: dict[str, Any] = {name: f[name][()] for name in (*SCALARS, *ARRAYS)}
+        for name in DESIGN:
+            if name in f:
+                data = f[name]
+                out[name] = data.asstr()[()] if name == "kind" else data[()]
         for group in POLYLINES:
             if group in f:
                 out[group] = [f[group][k][()] for k in sorted(f[group])]

@@ -10,6 +10,8 @@ __all__ = [
     "AREAS",
     "AREAS_TABLE",
     "CONVERGENCE_TABLE",
+    "DESIGN",
+    "DESIGN_TABLE",
     "HEALTH_TABLE",
     "TABLE1",
     "TAU_E_MAX_TABLE",
@@ -26,6 +28,9 @@ HEALTH_TABLE = "tables/health.csv"
 TABLE1 = "tables/table1.csv"
 CONVERGENCE_TABLE = "tables/convergence.csv"
 TAU_E_MAX_TABLE = "tables/tau_e_max.csv"
+#: Exoskeleton design (issue 11): the optimum per combination and its margins.
+DESIGN = "design.nc"
+DESIGN_TABLE = "tables/design.csv"
 
 
 def chunk_id(k: int) -> str:

@@ -165,6 +165,77 @@ VARIABLES = MappingProxyType(
         ),
         "unbounded": Variable("stable set non-empty for every scanned tau_e (1)", "1"),
         "intervals": Variable("stabilizable tau_e intervals 'start-end;...'", "s"),
+        # exoskeleton design (issue 11): the optimum of each combination
+        "Kpe_opt": Variable(
+            "exoskeleton proportional gain of smallest spectral abscissa",
+            "N m rad-1",
+            "$K_{pe}^*$",
+            "N·m/rad",
+        ),
+        "Kde_opt": Variable(
+            "exoskeleton derivative gain of smallest spectral abscissa",
+            "N m s rad-1",
+            "$K_{de}^*$",
+            "N·m·s/rad",
+        ),
+        "alpha_opt": Variable(
+            "smallest spectral abscissa over first-quadrant exoskeleton gains",
+            "s-1",
+            r"$\alpha^* = \min$ Re $\lambda_{\mathrm{rightmost}}$",
+            "1/s",
+        ),
+        "kind": Variable(
+            "kind of optimum: the roots sharing the rightmost real part", "1"
+        ),
+        "verified": Variable(
+            "argument principle: no root right of alpha_opt + 1e-6 (1) or could "
+            "not decide (0)",
+            "1",
+        ),
+        "verified_margin": Variable(
+            "smallest delta with no root right of alpha_opt + delta (NaN: none)",
+            "s-1",
+        ),
+        "equations_residual": Variable(
+            "largest residual of the multiple-root equations at the optimum "
+            "(NaN: a point of the local search)",
+            "s-2",
+        ),
+        "tau_e_lower": Variable(
+            "smallest tau_e down to which the optimum stays stable (NaN: 0)",
+            "s",
+            r"$\tau_e^-$",
+            "s",
+        ),
+        "tau_e_upper": Variable(
+            "largest tau_e up to which the optimum stays stable (NaN: beyond the "
+            "searched range)",
+            "s",
+            r"$\tau_e^+$ at the optimum",
+            "s",
+        ),
+        "tau_b_lower": Variable(
+            "smallest tau_b down to which the optimum stays stable (NaN: 0)", "s"
+        ),
+        "tau_b_upper": Variable(
+            "largest tau_b up to which the optimum stays stable (NaN: beyond the "
+            "searched range)",
+            "s",
+        ),
+        "gain_lower": Variable(
+            "smallest factor k of the optimal gains that stays stable (NaN: 0)", "1"
+        ),
+        "gain_upper": Variable(
+            "largest factor k of the optimal gains that stays stable (NaN: beyond "
+            "the searched range)",
+            "1",
+        ),
+        "tau_e_extra": Variable(
+            "exoskeleton delay the optimum tolerates beyond tau_e: tau_e_upper - tau_e",
+            "s",
+            r"tolerated extra delay $\tau_e^+ - \tau_e$",
+            "s",
+        ),
         # boundary curves (CF ragged arrays)
         "omega": Variable(
             "crossing frequency: roots +-i omega on the boundary", "rad s-1"

@@ -30,8 +30,9 @@ from ..geometry.outline import boundary_polyline, padded_window, region_outline
 from ..geometry.regions import exoskeleton_region
 from ..model.models import BodyConstants, assisted_model
 from ..spectrum.rightmost import missed_roots, rightmost
-from ..store.chunks import ARRAYS, SCALARS
+from ..store.chunks import ARRAYS, DESIGN, SCALARS
 from ..store.provenance import provenance_attrs
+from .design import DesignSettings, combination_design
 
 __all__ = [
     "ComboResult",
@@ -62,6 +63,7 @@ class ComboResult:
     unverified_points: int
     boundary: np.ndarray = field(repr=False)
     outline: np.ndarray = field(repr=False)
+    design: dict[str, Any] | None = field(default=None, repr=False)
 
 
 def compute_combination(
@@ -75,8 +77,11 @@ def compute_combination(
     window: str,
     constants: BodyConstants,
     health_modes_offset: int,
+    design: DesignSettings | None = None,
 ) -> ComboResult:
-    """Exact region, margin map and health of one combination (see module doc)."""
+    """Exact region, margin map and health of one combination (see module doc);
+    with enabled ``design`` settings also its optimum and margins
+    (:func:`~delaystab.study.design.combination_design`, started from the map)."""
     c = constants
     region = exoskeleton_region(
         Kpb_bar, Kdb_bar, tau_b, tau_e, window=window, constants=c
@@ -95,6 +100,20 @@ def compute_combination(
     both = ~res.flagged[sample] & ~hi.flagged
     dis = np.abs(alpha[sample] - hi.spectral_abscissa)[both]
     finite_res = res.residual[~res.flagged & np.isfinite(res.residual)]
+    missed = missed_roots(dde, res)
+    optimum = None
+    if design is not None and design.enabled:
+        verified = np.where(missed == 0, alpha, np.inf)
+        optimum = combination_design(
+            Kpb_bar,
+            Kdb_bar,
+            tau_b,
+            tau_e,
+            (kpe, kde, verified),
+            settings=design,
+            constants=c,
+            modes=modes,
+        )
     return ComboResult(
         tau_b=float(tau_b),
         tau_e=float(tau_e),
@@ -109,9 +128,10 @@ def compute_combination(
         max_residual=float(finite_res.max()) if finite_res.size else 0.0,
         mode_disagreement=float(dis.max()) if dis.size else 0.0,
         flagged_points=int(res.flagged.sum()),
-        unverified_points=int(np.count_nonzero(missed_roots(dde, res))),
+        unverified_points=int(np.count_nonzero(missed)),
         boundary=boundary_polyline(region),
         outline=region_outline(region, oriented=True),
+        design=optimum,
     )
 
 
@@ -147,6 +167,10 @@ def chunk_fields(
     fields.update(
         {name: np.stack([getattr(r, name) for r in results]) for name in ARRAYS}
     )
+    if results and all(r.design is not None for r in results):
+        fields.update(
+            {name: np.array([r.design[name] for r in results]) for name in DESIGN}
+        )
     polylines = {
         "boundary": [r.boundary for r in results],
         "outline": [r.outline for r in results],

@@ -17,12 +17,14 @@ from typing import Any
 from ..model.models import BodyConstants
 from ..model.paper import REFLEX_POINTS
 from ..store import layout
+from ..study.design import DesignSettings
 from ..study.health import HealthTolerances
 from .config import axis_values, chunk_combinations
 from .specs import (
     AggregateSpec,
     AreaMapChunkSpec,
     ConvergenceSpec,
+    DesignAggregateSpec,
     FigureSpec,
     PanelChartSpec,
     PendulumChartSpec,
@@ -30,7 +32,7 @@ from .specs import (
     TauEMaxSpec,
 )
 
-__all__ = ["FIGURES", "FigureJob", "Plan", "panel_names"]
+__all__ = ["DESIGN_FIGURES", "FIGURES", "FigureJob", "Plan", "panel_names"]
 
 #: Folder of the results, relative to the workflow's working directory.
 RESULTS = "results"
@@ -70,7 +72,12 @@ FIGURES = (
     ("fig6", "figure_6", "fig6.rst"),
     ("fig7", "figure_7", "fig7.rst"),
     ("tau_e_max", "figure_tau_e_max", "tau_e_max.rst"),
+    ("design", "figure_design", "design.rst"),
+    ("design_margin", "figure_design_margin", "design_margin.rst"),
 )
+
+#: The figures drawn only with the design outputs on (``design.enabled``).
+DESIGN_FIGURES = ("design", "design_margin")
 
 
 def _results(path: str) -> str:
@@ -104,6 +111,23 @@ class Plan:
     def constants(self) -> BodyConstants:
         return BodyConstants(
             **{k: float(v) for k, v in self.config["constants"].items()}
+        )
+
+    @property
+    def design_enabled(self) -> bool:
+        return bool(self.config["design"]["enabled"])
+
+    def design_settings(self) -> DesignSettings:
+        """The design knobs; all zero when the design is off."""
+        d = self.config["design"]
+        if not self.design_enabled:
+            return DesignSettings(False, 0, 0, 0.0, 0.0)
+        return DesignSettings(
+            True,
+            int(d["starts"]),
+            int(d["rounds"]),
+            float(d["tau_max"]),
+            float(d["gain_max"]),
         )
 
     @property
@@ -175,6 +199,16 @@ class Plan:
             window=str(area["window"]),
             health_modes_offset=int(area["health_modes_offset"]),
             constants=self.constants,
+            design=self.design_settings(),
+        )
+
+    def design_aggregate_spec(self) -> DesignAggregateSpec:
+        return DesignAggregateSpec(
+            gains=tuple((g, self.pair(g)) for g in self.gains),
+            tau_b=tuple(float(t) for t in self.tau_b),
+            tau_e=tuple(float(t) for t in self.tau_e),
+            modes=self.modes,
+            design=self.design_settings(),
         )
 
     def aggregate_spec(self) -> AggregateSpec:
@@ -247,8 +281,13 @@ class Plan:
 
     # --------------------------------------------------------------- figures
     def figures(self) -> list[FigureJob]:
-        """One :class:`FigureJob` per row of :data:`FIGURES`."""
-        return [self._figure(name, rule, caption) for name, rule, caption in FIGURES]
+        """One :class:`FigureJob` per row of :data:`FIGURES` (the design figures
+        only with ``design.enabled``)."""
+        return [
+            self._figure(name, rule, caption)
+            for name, rule, caption in FIGURES
+            if self.design_enabled or name not in DESIGN_FIGURES
+        ]
 
     def _figure(self, name: str, rule: str, caption: str) -> FigureJob:
         inputs, options = self._figure_inputs(name)
@@ -290,6 +329,8 @@ class Plan:
             return {"areas": _results(layout.AREAS)}, {}
         if name == "tau_e_max":
             return {"table": _results(layout.TAU_E_MAX_TABLE)}, {}
+        if name in DESIGN_FIGURES:
+            return {"design": _results(layout.DESIGN)}, {}
         raise KeyError(name)  # pragma: no cover - FIGURES lists every name
 
     # --------------------------------------------------------------- targets
@@ -305,6 +346,8 @@ class Plan:
                 layout.TAU_E_MAX_TABLE,
             )
         ]
+        if self.design_enabled:
+            out += [_results(layout.DESIGN), _results(layout.DESIGN_TABLE)]
         for job in self.figures():
             out += job.outputs
         return out

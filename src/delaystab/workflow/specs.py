@@ -17,12 +17,14 @@ from dataclasses import dataclass
 from typing import Any, TypeVar
 
 from ..model.models import BodyConstants
+from ..study.design import DesignSettings
 from ..study.health import HealthTolerances
 
 __all__ = [
     "AggregateSpec",
     "AreaMapChunkSpec",
     "ConvergenceSpec",
+    "DesignAggregateSpec",
     "FigureSpec",
     "PanelChartSpec",
     "PendulumChartSpec",
@@ -50,6 +52,20 @@ class AreaMapChunkSpec:
     window: str
     health_modes_offset: int
     constants: BodyConstants
+    #: the design settings (issue 11); all zero when the design is off, so that
+    #: its other keys do not rerun the jobs then
+    design: DesignSettings
+
+
+@dataclass(frozen=True)
+class DesignAggregateSpec:
+    """The design aggregate: the study's axes, gain sets and searched ranges."""
+
+    gains: tuple[tuple[str, Pair], ...]
+    tau_b: tuple[float, ...]
+    tau_e: tuple[float, ...]
+    modes: int
+    design: DesignSettings
 
 
 @dataclass(frozen=True)

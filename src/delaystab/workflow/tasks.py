@@ -30,6 +30,7 @@ from ..study.aggregate import (
 )
 from ..study.areamap import chunk_attrs, chunk_fields, compute_chunk
 from ..study.charts import exoskeleton_panel, pendulum_chart, reflex_chart
+from ..study.design import DESIGN_HEADER, design_dataset, design_rows
 from ..study.health import exceeded
 from ..study.tables import (
     CONVERGENCE_HEADER,
@@ -42,6 +43,7 @@ from .specs import (
     AggregateSpec,
     AreaMapChunkSpec,
     ConvergenceSpec,
+    DesignAggregateSpec,
     FigureSpec,
     PanelChartSpec,
     PendulumChartSpec,
@@ -52,6 +54,7 @@ from .specs import (
 
 __all__ = [
     "run_aggregate",
+    "run_aggregate_design",
     "run_area_map_chunk",
     "run_chart",
     "run_convergence",
@@ -95,6 +98,7 @@ def run_area_map_chunk(params: Mapping[str, Any], out, *, threads: int = 1) -> N
         window=spec.window,
         constants=spec.constants,
         health_modes_offset=spec.health_modes_offset,
+        design=spec.design if spec.design.enabled else None,
     )
     for r in results:
         log.info(
@@ -108,6 +112,21 @@ def run_area_map_chunk(params: Mapping[str, Any], out, *, threads: int = 1) -> N
             r.mode_disagreement,
             r.flagged_points,
         )
+        if r.design is not None:
+            d = r.design
+            log.info(
+                "  optimum K_pe=%.6g K_de=%.6g alpha=%.8g (%s, verified %d); "
+                "tau_e in (%g, %g) s, gain factor in (%g, %g)",
+                d["Kpe_opt"],
+                d["Kde_opt"],
+                d["alpha_opt"],
+                d["kind"],
+                d["verified"],
+                d["tau_e_lower"],
+                d["tau_e_upper"],
+                d["gain_lower"],
+                d["gain_upper"],
+            )
     attrs = chunk_attrs(
         spec.gains,
         spec.pair,
@@ -164,6 +183,31 @@ def run_aggregate(
     write_netcdf(ds, out_nc)
     write_csv(out_csv, AREAS_HEADER, areas_table(ds))
     write_csv(out_health, HEALTH_HEADER, health_table(ds))
+    return ds
+
+
+def run_aggregate_design(
+    params: Mapping[str, Any], chunks: Mapping[str, Sequence[str]], out_nc, out_csv
+) -> xr.Dataset:
+    """Rule ``aggregate_design``: ``design.nc`` and ``tables/design.csv``."""
+    spec = from_params(DesignAggregateSpec, params)
+    ds = design_dataset(
+        chunks,
+        dict(spec.gains),
+        np.asarray(spec.tau_b),
+        np.asarray(spec.tau_e),
+        settings=spec.design,
+        config=_provenance(spec),
+        modes=spec.modes,
+    )
+    bad = int((ds.verified.values == 0).sum())
+    log.info(
+        "design: %d combinations, %d optimum(s) not verified at alpha + 1e-6",
+        ds.verified.size,
+        bad,
+    )
+    write_netcdf(ds, out_nc)
+    write_csv(out_csv, DESIGN_HEADER, design_rows(ds))
     return ds
 
 

@@ -1,0 +1,231 @@
+"""The design products of the parameter study: per combination, its optimum.
+
+For every (gains, τ_b, τ_e) of the area map the area-map job computes, from the
+margin map it already has (:func:`combination_design`), the first-quadrant gains
+of smallest spectral abscissa (:func:`delaystab.design.optimal_gains`), the kind
+of optimum and its certificate, and the τ_e, τ_b and gain margins there
+(:func:`delaystab.design.margins`). :func:`design_dataset` stacks them from the
+chunk files into ``results/design.nc`` and :func:`design_rows` gives the rows of
+``results/tables/design.csv``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import xarray as xr
+
+from ..design.margins import margins
+from ..design.optimum import optimal_gains
+from ..model.models import BodyConstants
+from ..store.chunks import DESIGN, read_chunk
+from ..store.provenance import provenance_attrs
+from ..store.registry import attrs
+
+__all__ = [
+    "DESIGN_HEADER",
+    "DesignSettings",
+    "combination_design",
+    "design_dataset",
+    "design_rows",
+]
+
+
+@dataclass(frozen=True)
+class DesignSettings:
+    """The configured knobs of the design (config section ``design``)."""
+
+    enabled: bool
+    starts: int
+    rounds: int
+    tau_max: float
+    gain_max: float
+
+
+def _nan(v: float | None) -> float:
+    return float("nan") if v is None else float(v)
+
+
+def combination_design(
+    Kpb_bar: float,
+    Kdb_bar: float,
+    tau_b: float,
+    tau_e: float,
+    margin_map: tuple[np.ndarray, np.ndarray, np.ndarray],
+    *,
+    settings: DesignSettings,
+    constants: BodyConstants,
+    modes: int,
+) -> dict[str, Any]:
+    """The :data:`~delaystab.store.chunks.DESIGN` fields of one combination.
+
+    ``margin_map`` is the area map's (K_pe axis, K_de axis, verified α); points
+    outside the first quadrant are ignored. Margins are NaN where the optimum is
+    not stable (no stabilizing first-quadrant gains).
+    """
+    kpe, kde, alpha = margin_map
+    inside = (np.asarray(kpe)[:, None] >= 0) & (np.asarray(kde)[None, :] >= 0)
+    o = optimal_gains(
+        Kpb_bar,
+        Kdb_bar,
+        tau_b,
+        tau_e,
+        window="first-quadrant",
+        constants=constants,
+        modes=modes,
+        grid=len(kpe),
+        rounds=settings.rounds,
+        starts=settings.starts,
+        start_map=(kpe, kde, np.where(inside, alpha, np.inf)),
+    )
+    out: dict[str, Any] = {
+        "Kpe_opt": o.Kpe,
+        "Kde_opt": o.Kde,
+        "alpha_opt": o.spectral_abscissa,
+        "kind": o.kind,
+        "verified": np.int8(o.verified),
+        "verified_margin": _nan(o.verification.margin),
+        "equations_residual": o.equations_residual,
+    }
+    names = ("tau_e", "tau_b", "gain")
+    ends = {f"{n}_{e}": float("nan") for n in names for e in ("lower", "upper")}
+    if o.stable:
+        m = margins(
+            Kpb_bar,
+            Kdb_bar,
+            tau_b,
+            tau_e,
+            o.Kpe,
+            o.Kde,
+            tau_max=settings.tau_max,
+            gain_max=settings.gain_max,
+            constants=constants,
+        )
+        for n in names:
+            iv = getattr(m, n)
+            ends[f"{n}_lower"], ends[f"{n}_upper"] = _nan(iv.lower), _nan(iv.upper)
+    out.update(ends)
+    return out
+
+
+_DIMS = ("gains", "tau_b", "tau_e")
+
+
+def design_dataset(
+    chunk_files: Mapping[str, Sequence[str | Path]],
+    gains: Mapping[str, Sequence[float]],
+    tau_b: np.ndarray,
+    tau_e: np.ndarray,
+    *,
+    settings: DesignSettings,
+    config: Mapping[str, Any] | None = None,
+    modes: int,
+) -> xr.Dataset:
+    """The design fields of every chunk file over (gains, tau_b, tau_e)."""
+    names = list(gains)
+    tb, te = np.asarray(tau_b, float), np.asarray(tau_e, float)
+    shape = (len(names), tb.size, te.size)
+    data = {k: np.full(shape, np.nan) for k in DESIGN if k != "kind"}
+    kind = np.full(shape, "", dtype=object)
+    filled = np.zeros(shape, bool)
+    for g, name in enumerate(names):
+        for path in chunk_files[name]:
+            chunk = read_chunk(path)
+            if not all(k in chunk for k in DESIGN):
+                raise ValueError(f"{path} holds no design fields (design disabled?)")
+            ib = np.array([int(np.argmin(np.abs(tb - v))) for v in chunk["tau_b"]])
+            ie = np.array([int(np.argmin(np.abs(te - v))) for v in chunk["tau_e"]])
+            for k, arr in data.items():
+                arr[g, ib, ie] = chunk[k]
+            kind[g, ib, ie] = chunk["kind"]
+            filled[g, ib, ie] = True
+    if not filled.all():
+        raise ValueError("some combinations are in no chunk file")
+    variables = {k: (_DIMS, v, attrs(k)) for k, v in data.items()}
+    variables["verified"] = (_DIMS, data["verified"].astype(np.int8), attrs("verified"))
+    variables["kind"] = (_DIMS, kind, attrs("kind"))
+    variables["tau_e_extra"] = (
+        _DIMS,
+        data["tau_e_upper"] - te[None, None, :],
+        attrs("tau_e_extra"),
+    )
+    coords = {
+        "gains": ("gains", np.array(names, dtype=object), attrs("gains")),
+        "tau_b": ("tau_b", tb, attrs("tau_b")),
+        "tau_e": ("tau_e", te, attrs("tau_e")),
+        "Kpb": ("gains", np.array([gains[n][0] for n in names]), attrs("Kpb_bar")),
+        "Kdb": ("gains", np.array([gains[n][1] for n in names]), attrs("Kdb_bar")),
+    }
+    return xr.Dataset(
+        variables,
+        coords=coords,
+        attrs={
+            "title": "Exoskeleton design: first-quadrant gains of smallest spectral "
+            "abscissa and their delay and gain margins",
+            "Conventions": "CF-1.10",
+            "window": "first-quadrant",
+            "tau_max": float(settings.tau_max),
+            "gain_max": float(settings.gain_max),
+            **provenance_attrs(modes=modes, config=config, what="aggregate design"),
+        },
+    )
+
+
+#: Header of ``results/tables/design.csv``.
+DESIGN_HEADER = (
+    "gains",
+    "Kpb_bar",
+    "Kdb_bar",
+    "tau_b_s",
+    "tau_e_s",
+    "Kpe_opt_Nm_per_rad",
+    "Kde_opt_Nms_per_rad",
+    "alpha_opt_per_s",
+    "kind",
+    "verified",
+    "tau_e_lower_s",
+    "tau_e_upper_s",
+    "tau_b_lower_s",
+    "tau_b_upper_s",
+    "gain_lower",
+    "gain_upper",
+)
+
+
+def _cell(v: float) -> str:
+    return "" if np.isnan(v) else repr(float(v))
+
+
+def design_rows(ds: xr.Dataset) -> list[list[Any]]:
+    """One row per (gains, τ_b, τ_e) (:data:`DESIGN_HEADER`); empty cells: NaN
+    (for margins: stable over the whole searched range, or no stable optimum)."""
+    rows = []
+    for g, name in enumerate(ds.gains.values):
+        for i, tb in enumerate(ds.tau_b.values):
+            for j, te in enumerate(ds.tau_e.values):
+                at = {"gains": g, "tau_b": i, "tau_e": j}
+                v = {k: float(ds[k][at]) for k in DESIGN if k not in ("kind",)}
+                rows.append(
+                    [
+                        name,
+                        float(ds.Kpb[g]),
+                        float(ds.Kdb[g]),
+                        float(tb),
+                        float(te),
+                        repr(v["Kpe_opt"]),
+                        repr(v["Kde_opt"]),
+                        repr(v["alpha_opt"]),
+                        str(ds.kind.values[g, i, j]),
+                        int(v["verified"]),
+                        *(
+                            _cell(v[f"{n}_{e}"])
+                            for n in ("tau_e", "tau_b", "gain")
+                            for e in ("lower", "upper")
+                        ),
+                    ]
+                )
+    return rows
