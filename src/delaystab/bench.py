@@ -8,13 +8,15 @@ from collections.abc import Callable
 import numpy as np
 from threadpoolctl import threadpool_limits
 
+from .design.margins import margins
+from .design.optimum import optimal_gains
 from .geometry.grid_area import grid_area
 from .geometry.regions import exoskeleton_model, exoskeleton_region, stable_region
 from .model.models import assisted_model
 from .spectrum.galerkin import DEFAULT_MODES, galerkin_eigenvalues
 from .spectrum.rightmost import rightmost, rightmost_loop
 
-__all__ = ["benchmark_area", "benchmark_chart"]
+__all__ = ["benchmark_area", "benchmark_chart", "benchmark_design"]
 
 
 def _best_time(func: Callable[[], object], repeat: int) -> tuple[float, object]:
@@ -176,4 +178,49 @@ def benchmark_area(
     n5 = n * np.sqrt(err / 1e-5)
     out["grid_n_for_1e-5"] = round(float(n5))
     out["speedup_at_1e-5"] = round(float(dt * (n5 / n) ** 2 / t_exact))
+    return out
+
+
+def benchmark_design(
+    *,
+    modes: int,
+    grid: int,
+    rounds: int,
+    starts: int,
+    tau_max: float,
+    gain_max: float,
+    repeat: int = 3,
+    threads: int | None = 1,
+) -> dict[str, object]:
+    """Seconds per ``design`` call and per ``margins`` call (best of ``repeat``).
+
+    ``design``: :func:`~delaystab.design.optimal_gains` at P1 (K̄pb, K̄db = 1.8,
+    1.0), τ_b = 0.2 s, τ_e = 0.1 s, in the first quadrant and in the plane (the
+    exact region, the starting map, the searches and the certificate included).
+    ``margins``: :func:`~delaystab.design.margins` at P0, τ_b = 0.2 s,
+    τ_e = 0.05 s, (K_pe, K_de) = (500, 300) (the issue's example).
+    """
+    out: dict[str, object] = {
+        "modes": modes,
+        "threads": -1 if threads is None else threads,
+    }
+    kw = {"modes": modes, "grid": grid, "rounds": rounds, "starts": starts}
+    with threadpool_limits(limits=threads):
+        for window in ("first-quadrant", "plane"):
+            t, o = _best_time(
+                lambda w=window: optimal_gains(1.8, 1.0, 0.2, 0.1, window=w, **kw),
+                repeat,
+            )
+            out[f"design_{window}_seconds"] = round(t, 4)
+            out[f"design_{window}_alpha"] = o.spectral_abscissa
+            out[f"design_{window}_kind"] = o.kind
+            out[f"design_{window}_verified"] = o.verified
+        t, m = _best_time(
+            lambda: margins(
+                2.13, 0.69, 0.2, 0.05, 500.0, 300.0, tau_max=tau_max, gain_max=gain_max
+            ),
+            repeat,
+        )
+    out["margins_seconds"] = round(t, 5)
+    out["margins"] = m.as_dict()
     return out

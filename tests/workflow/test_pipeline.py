@@ -17,7 +17,17 @@ from .conftest import ROOT, TINY, copy_workflow, planned_rules, snakemake
 
 pytestmark = pytest.mark.workflow
 
-FIGURES = ("fig2", "fig3", "fig4", "fig5", "fig6", "fig7", "tau_e_max")
+FIGURES = (
+    "fig2",
+    "fig3",
+    "fig4",
+    "fig5",
+    "fig6",
+    "fig7",
+    "tau_e_max",
+    "design",
+    "design_margin",
+)
 
 
 def test_lint_finds_nothing():
@@ -31,7 +41,7 @@ def test_dry_run_of_the_default_config_plans_every_output(tmp_path):
     out = snakemake(wd, "-n", "--quiet", "rules")
     planned = planned_rules(out.stdout + out.stderr)
     # 15 x 15 delays in chunks of 75 for 4 gain sets: 3 chunks each; 8 charts
-    # (fig2, fig3b, 3 + 3 panels); tau_e* for 4 gain sets; 7 figures
+    # (fig2, fig3b, 3 + 3 panels); tau_e* for 4 gain sets; 9 figures; the design
     assert planned == {
         "area_map_chunk": 12,
         "aggregate_areas": 1,
@@ -47,6 +57,9 @@ def test_dry_run_of_the_default_config_plans_every_output(tmp_path):
         "figure_6": 1,
         "figure_7": 1,
         "figure_tau_e_max": 1,
+        "aggregate_design": 1,
+        "figure_design": 1,
+        "figure_design_margin": 1,
         "all": 1,
     }
     assert not (wd / "results").exists()
@@ -94,6 +107,38 @@ def test_tiny_run_produces_the_areas_contract(tiny_run):
         assert np.all(ds.health.values == 0)  # every spurious root was cleared
         # P2 at tau_b = 0.2, tau_e = 0.1 cannot be stabilized (paper: up to 0.071 s)
         assert float(ds.area.sel(gains="P2", tau_b=0.2, tau_e=0.1)) == 0.0
+
+
+def test_tiny_run_produces_the_design_contract(tiny_run):
+    """design.nc: CF attributes and provenance; each optimum's abscissa is what
+    the reference engine finds at its gains, its tau_e margin is on the boundary."""
+    from delaystab.model.models import assisted_model
+    from delaystab.spectrum.rightmost import rightmost
+
+    with xr.open_dataset(tiny_run / "results" / "design.nc") as ds:
+        assert ds.alpha_opt.dims == ("gains", "tau_b", "tau_e")
+        for name in ds.variables:
+            assert {"units", "long_name"} <= set(ds[name].attrs), name
+        assert {"git_commit", "config_sha256", "galerkin_modes"} <= set(ds.attrs)
+        for g, name in enumerate(ds.gains.values):
+            kp, kd = float(ds.Kpb[g]), float(ds.Kdb[g])
+            for i, tb in enumerate(ds.tau_b.values):
+                for j, te in enumerate(ds.tau_e.values):
+                    at = {"gains": g, "tau_b": i, "tau_e": j}
+                    kpe, kde = float(ds.Kpe_opt[at]), float(ds.Kde_opt[at])
+                    assert kpe >= 0 and kde >= 0
+                    dde = assisted_model(kp, kd, tb, kpe, kde, te)
+                    ref = float(rightmost(dde, method="eig").spectral_abscissa)
+                    assert float(ds.alpha_opt[at]) >= ref - 1e-12, name
+                    assert str(ds.kind.values[g, i, j])
+                    up = float(ds.tau_e_upper[at])
+                    if np.isfinite(up):
+                        edge = assisted_model(kp, kd, tb, kpe, kde, up)
+                        a = float(rightmost(edge).spectral_abscissa)
+                        assert abs(a) < 1e-8
+    with open(tiny_run / "results" / "tables" / "design.csv") as fh:
+        rows = list(csv.DictReader(fh))
+    assert len(rows) == 8 and {"kind", "alpha_opt_per_s"} <= set(rows[0])
 
 
 def test_chunk_files_hold_maps_boundaries_and_health(tiny_run):

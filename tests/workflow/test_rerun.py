@@ -21,6 +21,22 @@ FIGURES = {
     "figure_6",
     "figure_7",
     "figure_tau_e_max",
+    "figure_design",
+    "figure_design_margin",
+}
+#: What the design keys rerun. The design runs inside the area-map jobs (they
+#: start from the margin maps those jobs compute, for free), so a design key
+#: reruns those jobs, and with them everything that reads the chunk files: both
+#: aggregates, Fig. 6 (chunks), Fig. 7 (areas.nc) and the design figures. The
+#: areas and maps they rewrite are the same numbers as before.
+DESIGN_RERUNS = {
+    "area_map_chunk",
+    "aggregate_areas",
+    "aggregate_design",
+    "figure_6",
+    "figure_7",
+    "figure_design",
+    "figure_design_margin",
 }
 
 # (yaml overlay on tiny.yaml, rules that must rerun); `all` always reruns when
@@ -41,6 +57,9 @@ RERUNS = [
             "figure_5",
             "figure_7",
             "figure_tau_e_max",
+            "aggregate_design",
+            "figure_design",
+            "figure_design_margin",
         },
     ),
     (
@@ -62,8 +81,18 @@ RERUNS = [
             "tau_e_max",
             "table_tau_e_max",
             "table_convergence",
+            "aggregate_design",
             *(FIGURES - {"figure_2"}),
         },
+    ),
+    ("design:\n  rounds: 21\n", DESIGN_RERUNS),
+    ("design:\n  tau_max: 0.9\n", DESIGN_RERUNS),
+    # the starting map of the design command only: no job uses it
+    ("design:\n  grid: 51\n", set()),
+    # off: the chunks are recomputed without the design, nothing reads them anew
+    (
+        "design:\n  enabled: false\n",
+        {"area_map_chunk", "aggregate_areas", "figure_6", "figure_7"},
     ),
     ("figures:\n  formats: [png]\n", set()),
 ]

@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import argparse
 
-from ..bench import benchmark_area, benchmark_chart
+from ..bench import benchmark_area, benchmark_chart, benchmark_design
+from ..workflow.schema import default
 from .args import add_json, add_modes, emit, grids, integer
 
 __all__ = ["register"]
@@ -25,6 +26,19 @@ def _bench(args: argparse.Namespace) -> int:
 
 def _bench_area(args: argparse.Namespace) -> int:
     out = benchmark_area(grids=tuple(args.grids), modes=args.modes)
+    emit(args, out, "\n".join(f"{k:>32}: {v}" for k, v in out.items()))
+    return 0
+
+
+def _bench_design(args: argparse.Namespace) -> int:
+    d = {k: default(f"design.{k}") for k in ("grid", "rounds", "starts")}
+    out = benchmark_design(
+        modes=args.modes,
+        tau_max=default("design.tau_max"),
+        gain_max=default("design.gain_max"),
+        repeat=args.repeat,
+        **d,
+    )
     emit(args, out, "\n".join(f"{k:>32}: {v}" for k, v in out.items()))
     return 0
 
@@ -85,3 +99,21 @@ def register(sub) -> None:
     add_modes(p)
     add_json(p)
     p.set_defaults(func=_bench_area)
+
+    p = sub.add_parser(
+        "bench-design",
+        help="seconds per design call and per margins call",
+        description="Times the design command's computation (P1, tau_b = 0.2 s, "
+        "tau_e = 0.1 s, first quadrant and plane) and the margins command's "
+        "(P0, tau_b = 0.2 s, tau_e = 0.05 s, K_pe = 500, K_de = 300), best of "
+        "REPEAT runs, on one thread, with the configured design defaults.",
+    )
+    p.add_argument(
+        "--repeat",
+        type=integer(1, 100),
+        default=3,
+        help="report the best of this many runs (default 3)",
+    )
+    add_modes(p)
+    add_json(p)
+    p.set_defaults(func=_bench_design)

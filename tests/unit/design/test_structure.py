@@ -1,0 +1,46 @@
+"""Δ⁽ⁿ⁾ and G against finite differences and the characteristic function."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from delaystab.design.structure import derivatives, exo_plane, scan_roots
+from delaystab.model.dde import LinearDDE
+from delaystab.spectrum.characteristic import characteristic, characteristic_derivative
+
+
+def test_derivatives_match_delta_and_finite_differences(rng):
+    dde = LinearDDE(3.0, -0.4, (0.2, 0.07), P=[5.0, -2.0], D=[1.5, 0.7], A=[0.3, -0.2])
+    lam = rng.uniform(-3, 1, 6) + 1j * rng.uniform(-5, 5, 6)
+    d = derivatives(dde, lam, 4)
+    np.testing.assert_allclose(d[0], characteristic(dde, lam), rtol=1e-13)
+    np.testing.assert_allclose(d[1], characteristic_derivative(dde, lam), rtol=1e-13)
+    h = 1e-5
+    for n in range(1, 4):
+        fd = (derivatives(dde, lam + h, n)[n] - derivatives(dde, lam - h, n)[n]) / (
+            2 * h
+        )
+        np.testing.assert_allclose(fd, d[n + 1], rtol=1e-6, atol=1e-6)
+
+
+@pytest.mark.parametrize("te", [0.1, 0.2])  # separate and merged delay terms
+def test_plane_derivatives_equal_the_model_s(te, rng):
+    plane = exo_plane(1.8, 1.0, 0.2, te)
+    lam = rng.uniform(-3, 1, 5) + 1j * rng.uniform(0, 9, 5)
+    got = plane.derivatives(300.0, 150.0, lam, 3)
+    want = derivatives(plane.model(300.0, 150.0), lam, 3)
+    np.testing.assert_allclose(got, want, rtol=1e-12, atol=1e-12)
+
+
+def test_tangent_line_gives_a_double_real_root():
+    plane = exo_plane(2.13, 0.69, 0.2, 0.1)
+    for lam in (-2.5, -1.0, 0.3):
+        kpe, kde = plane.line_through(lam)
+        d = plane.derivatives(kpe, kde, lam, 1)
+        assert np.all(np.abs(d) < 1e-10)
+
+
+def test_scan_roots_finds_every_sign_change():
+    roots = scan_roots(np.sin, 0.5, 10.0, 200)
+    np.testing.assert_allclose(roots, [np.pi, 2 * np.pi, 3 * np.pi], atol=1e-12)
