@@ -276,7 +276,7 @@ properties:
         type: integer
         minimum: 1
         maximum: 1000
-        default: 60
+        default: 30
       tau_max:
         description: Delay margins are searched over (0, tau_max] (s).
         $ref: "#/$defs/posnum"

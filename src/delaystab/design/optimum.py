@@ -26,6 +26,7 @@ from ..geometry.regions import StableRegion, exoskeleton_region
 from ..model.models import BodyConstants
 from ..spectrum.rightmost import rightmost
 from .multiple import (
+    ActiveSet,
     Candidate,
     active_set,
     edge_double_roots,
@@ -35,7 +36,7 @@ from .multiple import (
 )
 from .results import Optimum
 from .structure import ExoPlane, exo_plane
-from .valley import follow_valley
+from .valley import follow_real_pair, follow_valley
 from .verify import certify, verified_abscissa
 
 __all__ = ["optimal_gains", "pattern_search"]
@@ -65,7 +66,7 @@ def pattern_search(f, x0, f0, step, lower, upper, *, points: int, rounds: int):
                 h = h / 3.0
         else:
             h = h / 3.0
-        if np.all(h <= 1e-9 * (1.0 + np.abs(x))):
+        if np.all(h <= 1e-7 * (1.0 + np.abs(x))):
             break
     return x, fx
 
@@ -156,7 +157,10 @@ def _exact_near(plane: ExoPlane, x, fx, window, modes) -> list[Candidate]:
             c = refine(
                 plane, float(x[0]), float(x[1]), s, sigma, omegas, fix_sigma=True
             )
-            c = follow_valley(plane, s, c, window, modes) if c is not None else None
+            if c is not None and s == ActiveSet(1, (1,)):
+                c = follow_real_pair(plane, c, window, modes)
+            elif c is not None:
+                c = follow_valley(plane, s, c, window, modes)
         if c is not None:
             out.append(c)
     return out

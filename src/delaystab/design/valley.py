@@ -18,7 +18,7 @@ from .multiple import ActiveSet, Candidate, active_set, refine
 from .structure import ExoPlane
 from .verify import verified_abscissa
 
-__all__ = ["follow_valley"]
+__all__ = ["follow_real_pair", "follow_valley"]
 
 
 def _ok(plane, c: Candidate | None, window: str, modes: int) -> bool:
@@ -86,3 +86,113 @@ def _close(plane, end: Candidate, window: str, modes: int) -> Candidate | None:
             if c is not None:
                 return c
     return end
+
+
+def _real_pair_point(plane: ExoPlane, sigma: float, omega: float):
+    r"""The tie of a real root σ and a pair σ ± iω, by Newton in ω from ``omega``.
+
+    Both roots on the line :math:`x + y\lambda = G(\lambda)` give
+    :math:`\mathrm{Re}\,G(\sigma + i\omega) = G(\sigma)` (solved, with
+    derivative :math:`-\mathrm{Im}\,G'(\sigma + i\omega)`), then
+    :math:`y = \mathrm{Im}\,G(\sigma + i\omega)/\omega`,
+    :math:`x = G(\sigma) - y\sigma`. Returns (ω, K_pe, K_de) or ``None``.
+    """
+    g0 = float(plane.G(sigma).real[0])
+    w = float(omega)
+    for _ in range(30):
+        g = plane.G(sigma + 1j * w, 1)
+        f = float(g[0].real) - g0
+        fp = -float(g[1].imag)
+        if not (np.isfinite(f) and np.isfinite(fp)) or fp == 0.0:
+            return None
+        step = f / fp
+        w -= step
+        if w <= 0:
+            return None
+        if abs(step) <= 1e-14 * (1.0 + w):
+            break
+    else:
+        return None
+    y = float(plane.G(sigma + 1j * w).imag[0]) / w
+    kpe, kde = plane.axes.to_user(g0 - y * sigma, y)
+    return w, float(kpe), float(kde)
+
+
+def _trace(plane, sigmas, omega, limit: float):
+    """Continuation of the real + pair tie over decreasing ``sigmas``: the
+    points found, until Newton fails or the gains exceed ``limit``."""
+    pts = []
+    for sg in sigmas:
+        p = _real_pair_point(plane, float(sg), omega)
+        if p is None or max(abs(p[1]), abs(p[2])) > limit:
+            break
+        omega = p[0]
+        pts.append((float(sg), *p))
+    return pts
+
+
+def _status(plane, pts, window: str, modes: int) -> np.ndarray:
+    """Per traced tie: 0 rightmost and in the window, 1 not the rightmost,
+    2 outside the first quadrant through K_pe < 0, 3 through K_de < 0."""
+    if not pts:
+        return np.zeros(0, int)
+    sg, _, kpe, kde = (np.array(c) for c in zip(*pts, strict=True))
+    out = np.zeros(sg.size, int)
+    if window == "first-quadrant":
+        out[kde < 0] = 3
+        out[kpe < 0] = 2
+    inside = out == 0
+    if inside.any():
+        a = verified_abscissa(plane.model(kpe[inside], kde[inside]), modes)
+        s = sg[inside]
+        out[np.flatnonzero(inside)[a > s + 1e-7 * (1.0 + np.abs(s))]] = 1
+    return out
+
+
+def follow_real_pair(
+    plane: ExoPlane,
+    start: Candidate,
+    window: str,
+    modes: int,
+    *,
+    steps: int = 27,
+    refinements: int = 4,
+    points: int = 16,
+) -> Candidate | None:
+    """:func:`follow_valley` for the common valley, a real root tied with a pair
+    inside the window, vectorized: the tie is traced by continuation in ω
+    (no linear algebra), the traced points are checked in one batch per round,
+    and the end is bracketed by ``refinements`` rounds of ``points`` more; an end
+    on an edge is then solved as the edge's square tie, any other end as the
+    square active set found there."""
+    omega = max(z.imag for z in start.roots)
+    d = 1e-6 * (1.0 + abs(start.sigma))
+    limit = 1e3 * (1.0 + max(abs(start.Kpe), abs(start.Kde)))
+    pts = _trace(plane, start.sigma - d * 2.0 ** np.arange(steps), omega, limit)
+    st = _status(plane, pts, window, modes)
+    if np.all(st == 0):
+        return None  # no end within the traced range
+    k = int(np.flatnonzero(st)[0])
+    good = pts[k - 1] if k else (start.sigma, omega, start.Kpe, start.Kde)
+    bad, why = pts[k], int(st[k])
+    for _ in range(refinements):
+        sub = _trace(
+            plane, np.linspace(good[0], bad[0], points + 2)[1:-1], good[1], limit
+        )
+        ss = _status(plane, sub, window, modes)
+        if ss.size == 0 or ss[0] != 0:
+            bad = sub[0] if ss.size else bad
+            why = int(ss[0]) if ss.size else why
+            continue
+        nz = np.flatnonzero(ss)
+        good = sub[(nz[0] if nz.size else len(sub)) - 1]
+        if nz.size:
+            bad, why = sub[nz[0]], int(ss[nz[0]])
+    sg, w, kpe, kde = good
+    if why in (2, 3):  # the valley leaves the quadrant: the tie on that edge
+        edge = ("Kpe",) if why == 2 else ("Kde",)
+        c = refine(plane, kpe, kde, ActiveSet(1, (1,), edge), sg, [w])
+        if c is not None:
+            return c
+    end = Candidate(kpe, kde, sg, (complex(sg), complex(sg, w)), start.kind, 0.0)
+    return _close(plane, end, window, modes)

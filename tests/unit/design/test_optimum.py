@@ -24,8 +24,10 @@ from delaystab.model.models import assisted_model
 from delaystab.model.paper import REFLEX_POINTS, TAU_B_RANGE, TAU_E_RANGE
 from delaystab.spectrum.rightmost import rightmost
 from delaystab.spectrum.rootcount import count_roots_right_of
+from delaystab.workflow.schema import default
 
-KW = {"modes": 14, "grid": 41, "rounds": 60, "starts": 3}
+#: the design command's defaults (the schema's)
+KW = {"modes": 14, **{k: default(f"design.{k}") for k in ("grid", "rounds", "starts")}}
 
 
 def _alpha_eig(g, tb, te, kpe, kde) -> np.ndarray:
