@@ -270,13 +270,13 @@ properties:
         type: integer
         minimum: 1
         maximum: 20
-        default: 3
+        default: 1
       rounds:
         description: Largest number of rounds of each local pattern search.
         type: integer
         minimum: 1
         maximum: 1000
-        default: 30
+        default: 15
       tau_max:
         description: Delay margins are searched over (0, tau_max] (s).
         $ref: "#/$defs/posnum"

@@ -47,7 +47,10 @@ def _design(args: argparse.Namespace) -> int:
         f"{o.spectral_abscissa:.8g} 1/s ({o.kind})"
     )
     if not o.stable:
-        head += "; no stabilizing gains in this window: this is the least unstable"
+        head += (
+            "; the smallest abscissa found is >= 0: no stabilizing gains were found "
+            "in this window"
+        )
     if o.verified:
         tail = "verified: no root of the exact Delta right of alpha + 1e-6 (count)"
     else:

@@ -192,15 +192,13 @@ def refine(
     scale = np.array(
         [1.0] * (n_s + len(omegas)) + [max(abs(kpe), abs(kde), 1.0)] * len(free)
     )
-    start = {"Kpe": kpe, "Kde": kde, "Kpe0": 0.0}
+    start = {"Kpe": kpe, "Kde": kde}
 
     def unpack(u):
         u = u * scale
         sg = sigma if fix_sigma else u[0]
         ws = u[n_s : n_s + len(omegas)]
-        g = {"Kpe": 0.0, "Kde": 0.0}
-        for name in free:
-            g[name] = start[name]
+        g = {"Kpe": 0.0, "Kde": 0.0}  # a fixed gain is on its edge, 0
         for name, val in zip(free, u[n_s + len(omegas) :], strict=True):
             g[name] = val
         return sg, ws, g
