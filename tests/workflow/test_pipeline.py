@@ -115,6 +115,8 @@ def test_tiny_run_produces_the_design_contract(tiny_run):
     from delaystab.model.models import assisted_model
     from delaystab.spectrum.rightmost import rightmost
 
+    from ..unit.design.reference import cluster_truth
+
     with xr.open_dataset(tiny_run / "results" / "design.nc") as ds:
         assert ds.alpha_opt.dims == ("gains", "tau_b", "tau_e")
         for name in ds.variables:
@@ -129,7 +131,11 @@ def test_tiny_run_produces_the_design_contract(tiny_run):
                     assert kpe >= 0 and kde >= 0
                     dde = assisted_model(kp, kd, tb, kpe, kde, te)
                     ref = float(rightmost(dde, method="eig").spectral_abscissa)
-                    assert float(ds.alpha_opt[at]) >= ref - 1e-12, name
+                    got = float(ds.alpha_opt[at])
+                    if np.isfinite(float(ds.equations_residual[at])):
+                        # a multiple root: the engines see it to ~1e-4 only
+                        ref = min(ref, cluster_truth(kp, kd, tb, te, kpe, kde, got))
+                    assert got >= ref - 1e-9, name
                     assert str(ds.kind.values[g, i, j])
                     up = float(ds.tau_e_upper[at])
                     if np.isfinite(up):

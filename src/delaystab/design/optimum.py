@@ -251,7 +251,11 @@ def _best(plane: ExoPlane, points, window: str, modes: int) -> Optimum:
         what, kpe, kde, sigma, cand = points[k]
         if not np.isfinite(score[k]):
             break
-        a, ver = certify(plane.model(kpe, kde), score[k], modes)
+        # an exact multiple root is certified from its own σ (the engines see a
+        # root cluster only to ~(ε·scale)^(1/3)); others from the engines' α
+        a, ver = certify(
+            plane.model(kpe, kde), sigma if what == "exact" else score[k], modes
+        )
         if ver.verified or ver.margin is not None or k == order[-1]:
             return _optimum(plane, kpe, kde, a, ver, cand, window, modes, len(points))
     kpe, kde = points[order[0]][1], points[order[0]][2]

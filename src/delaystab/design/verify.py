@@ -13,11 +13,12 @@ from __future__ import annotations
 import numpy as np
 
 from ..model.dde import LinearDDE
+from ..spectrum.characteristic import term_scale
 from ..spectrum.rightmost import missed_roots, rightmost
 from ..spectrum.rootcount import count_roots_right_of
 from .results import Verification
 
-__all__ = ["MARGINS", "certify", "verified_abscissa"]
+__all__ = ["MARGINS", "certify", "cluster_abscissa", "verified_abscissa"]
 
 #: The margins δ of the count "no root right of α + δ", smallest first: 1e-6 is the
 #: certificate; the others say how far the count could decide when it could not.
@@ -42,11 +43,17 @@ def certify(dde: LinearDDE, alpha: float, modes: int) -> tuple[float, Verificati
     could decide, and why the certificate failed (a root cluster at α puts Δ below
     its rounding on the line; a positive count means a root the engines missed).
     """
-    found = [
-        float(rightmost(dde, modes, method=m).spectral_abscissa)
-        for m in ("fast", "eig")
-    ]
-    a = max(float(alpha), *found)
+    runs = [rightmost(dde, modes, method=m, k=6, candidates=8) for m in ("fast", "eig")]
+    a = max(float(alpha), *(float(r.spectral_abscissa) for r in runs))
+    if a > alpha + 1e-7 * (1.0 + abs(alpha)):
+        # the engines see a root cluster at a multiple root σ = alpha only to
+        # ~(ε·scale)^(1/3); its members, polished in extended precision, are the
+        # truth at the reported gains to ~(ε_ld·scale)^(1/3) < 1e-6·(1 + |α|),
+        # which is added so that the reported α is not below the truth
+        starts = np.concatenate([np.asarray(r.roots).ravel() for r in runs])
+        ld = cluster_abscissa(dde, float(alpha), starts)
+        if ld is not None:
+            a = max(float(alpha), ld + 1e-6 * (1.0 + abs(ld)))
     counts = [int(count_roots_right_of(dde.shifted(a + d))) for d in MARGINS[:1]]
     if counts[0] == 0:
         return a, Verification(True, MARGINS[0])
@@ -69,3 +76,49 @@ def certify(dde: LinearDDE, alpha: float, modes: int) -> tuple[float, Verificati
     if margin is not None:
         why += f"; no root right of α + {margin:g}"
     return a, Verification(False, margin, why)
+
+
+def _delta_ld(dde: LinearDDE, lam):
+    """Δ and Δ' in extended precision (numpy longdouble) for one equation."""
+    ld = np.longdouble
+    c0, c1 = ld(float(dde.c0)), ld(float(dde.c1))
+    out, der = -(lam**2) + c1 * lam + c0, -2 * lam + c1
+    for k, tau in enumerate(dde.delays):
+        P, D, A = (ld(float(np.asarray(x)[..., k])) for x in (dde.P, dde.D, dde.A))
+        e = np.exp(-lam * ld(tau))
+        q = P + (D + A * lam) * lam
+        out = out - q * e
+        der = der - (D + 2 * A * lam - ld(tau) * q) * e
+    return out, der
+
+
+def cluster_abscissa(dde: LinearDDE, sigma: float, starts) -> float | None:
+    """Largest real part of the roots of Δ within 1e-2·(1 + |σ|) of σ, by Newton
+    in extended precision (numpy longdouble, 80-bit on x86) from ``starts`` (the
+    engines' roots) and a small grid of points around σ (real offsets up to
+    1e-3, imaginary up to 1e-3, relative to 1 + |σ|); ``None`` if none converges
+    there. Converged: |Δ| at most 1e-15 times the size of its terms."""
+    r = 1e-2 * (1.0 + abs(sigma))
+    z = np.asarray(starts, dtype=complex).ravel()
+    z = z[np.isfinite(z) & (np.abs(z - sigma) <= r)]
+    u = 1.0 + abs(sigma)
+    grid = [
+        sigma + a * u + 1j * b * u
+        for a in (-3e-4, 0.0, 3e-4, 1e-3)
+        for b in (0.0, 1e-5, 1e-4, 1e-3)
+    ]
+    lam = np.concatenate([z, grid]).astype(np.clongdouble)
+    for _ in range(100):
+        f, fp = _delta_ld(dde, lam)
+        with np.errstate(all="ignore"):
+            step = np.where(fp != 0, f / np.where(fp != 0, fp, 1), 0)
+        lam = lam - step
+        if np.all(np.abs(step) <= 1e-17 * (1 + np.abs(lam))):
+            break
+    f, _ = _delta_ld(dde, lam)
+    z = lam.astype(complex)
+    ok = np.abs(f.astype(complex)) <= 1e-15 * term_scale(dde, z)
+    near = ok & (np.abs(z - sigma) <= r)
+    if not near.any():
+        return None
+    return float(np.max(lam.real[near]))

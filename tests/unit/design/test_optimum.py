@@ -26,6 +26,8 @@ from delaystab.spectrum.rightmost import rightmost
 from delaystab.spectrum.rootcount import count_roots_right_of
 from delaystab.workflow.schema import default
 
+from .reference import cluster_truth
+
 #: the design command's defaults (the schema's)
 KW = {"modes": 14, **{k: default(f"design.{k}") for k in ("grid", "rounds", "starts")}}
 
@@ -73,10 +75,18 @@ def slow_optimum(g, tb, te, window, n=101, polish=4):
     return best
 
 
+def _truth(o, g, tb, te) -> float:
+    """α at the reported gains: the reference Galerkin path, or at a multiple
+    root (where it sees the cluster only to ~1e-4) the extended-precision one."""
+    eig = float(_alpha_eig(g, tb, te, o.Kpe, o.Kde))
+    if np.isfinite(o.equations_residual) and abs(eig - o.spectral_abscissa) < 1e-3:
+        return cluster_truth(*g, tb, te, o.Kpe, o.Kde, o.spectral_abscissa)
+    return eig
+
+
 def _check(o, g, tb, te, window):
-    # never better than the truth at the reported gains (both engines)
-    truth = float(_alpha_eig(g, tb, te, o.Kpe, o.Kde))
-    assert o.spectral_abscissa >= truth - 1e-12
+    # never better than the truth at the reported gains
+    assert o.spectral_abscissa >= _truth(o, g, tb, te) - 1e-9
     if window == "first-quadrant":
         assert o.Kpe >= 0 and o.Kde >= 0
     if np.isfinite(o.equations_residual):
