@@ -132,7 +132,8 @@ def test_tiny_run_produces_the_design_contract(tiny_run):
                     dde = assisted_model(kp, kd, tb, kpe, kde, te)
                     ref = float(rightmost(dde, method="eig").spectral_abscissa)
                     got = float(ds.alpha_opt[at])
-                    if np.isfinite(float(ds.equations_residual[at])):
+                    multiple = np.isfinite(float(ds.equations_residual[at]))
+                    if multiple and got < ref < got + 1e-3:
                         # a multiple root: the engines see it to ~1e-4 only
                         ref = min(ref, cluster_truth(kp, kd, tb, te, kpe, kde, got))
                     assert got >= ref - 1e-9, name

@@ -274,25 +274,29 @@ def deflated_newton(
     rho = np.asarray(known, dtype=complex)[..., None, :]
     active = np.isfinite(lam)
     failed = ~active
-    for _ in range(maxiter):
-        f = characteristic(dde, lam)
-        fp = characteristic_derivative(dde, lam)
-        floor = np.abs(f) <= FLOOR_ULPS * np.finfo(float).eps * term_scale(dde, lam)
-        with np.errstate(divide="ignore", invalid="ignore"):
+    lam0 = lam.copy()
+    with np.errstate(all="ignore"):  # iterates that run away are failures
+        for _ in range(maxiter):
+            f = characteristic(dde, lam)
+            fp = characteristic_derivative(dde, lam)
+            scale = FLOOR_ULPS * np.finfo(float).eps * term_scale(dde, lam)
+            floor = np.abs(f) <= scale
             poles = np.where(np.isfinite(rho), 1.0 / (lam[..., None] - rho), 0.0)
             step = 1.0 / (fp / f - poles.sum(axis=-1))
             size = np.abs(step)
             limit = 10.0 * (1.0 + np.abs(lam))
             step = np.where(size > limit, step * (limit / size), step)
-        failed |= active & ~np.isfinite(step) & ~floor
-        active &= ~failed
-        step = np.where(active & np.isfinite(step), step, 0.0)
-        lam = lam - step
-        active &= ~(floor | (np.abs(step) <= tol * (1.0 + np.abs(lam))))
-        if not active.any():
-            break
-    res = np.abs(characteristic(dde, lam))
-    converged = (
-        ~active & ~failed & np.isfinite(lam) & (res <= 1e-8 * term_scale(dde, lam))
-    )
+            failed |= active & ~np.isfinite(step) & ~floor
+            # a start of a cluster that leaves its neighbourhood found no member
+            failed |= active & (np.abs(lam - lam0) > 1.0 + np.abs(lam0))
+            active &= ~failed
+            step = np.where(active & np.isfinite(step), step, 0.0)
+            lam = lam - step
+            active &= ~(floor | (np.abs(step) <= tol * (1.0 + np.abs(lam))))
+            if not active.any():
+                break
+        res = np.abs(characteristic(dde, lam))
+        converged = (
+            ~active & ~failed & np.isfinite(lam) & (res <= 1e-8 * term_scale(dde, lam))
+        )
     return PolishResult(lam, res, converged, maxiter)

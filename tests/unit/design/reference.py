@@ -35,10 +35,14 @@ def cluster_truth(kpb, kdb, tb, te, kpe, kde, sigma, width=2e-3) -> float:
     re = sigma + np.linspace(-width, width, 9)
     im = np.linspace(0.0, width, 9)
     z = (re[:, None] + 1j * im[None, :]).ravel().astype(np.clongdouble)
-    for _ in range(200):
-        v, d = f(z)
-        z = z - v / d
-    v, _ = f(z)
-    ok = (np.abs(v) < 1e-13) & (np.abs(z - sigma) < 10 * width)
-    assert ok.any()
+    with np.errstate(all="ignore"):
+        for _ in range(300):  # damped: a start may not leave the neighbourhood
+            v, d = f(z)
+            step = v / d
+            big = np.abs(step) > width
+            step = np.where(big, step * (width / np.abs(step)), step)
+            z = z - np.where(np.isfinite(step), step, 0)
+        v, _ = f(z)
+    ok = (np.abs(v) < 1e-12) & (np.abs(z - sigma) < 10 * width)
+    assert ok.any(), "no root of the cluster converged"
     return float(z.real[ok].max())

@@ -79,7 +79,8 @@ def _truth(o, g, tb, te) -> float:
     """α at the reported gains: the reference Galerkin path, or at a multiple
     root (where it sees the cluster only to ~1e-4) the extended-precision one."""
     eig = float(_alpha_eig(g, tb, te, o.Kpe, o.Kde))
-    if np.isfinite(o.equations_residual) and abs(eig - o.spectral_abscissa) < 1e-3:
+    multiple = np.isfinite(o.equations_residual)
+    if multiple and o.spectral_abscissa < eig < o.spectral_abscissa + 1e-3:
         return cluster_truth(*g, tb, te, o.Kpe, o.Kde, o.spectral_abscissa)
     return eig
 
