@@ -234,33 +234,46 @@ def optimal_gains(
 
 
 def _best(plane: ExoPlane, points, window: str, modes: int) -> Optimum:
-    """The candidate of smallest verified α; exact solves count only where their
-    multiple root is the rightmost (α within 1e-6 of σ)."""
+    """The candidate of smallest certified α.
+
+    Candidates are ranked by the verified α, an exact multiple root by its σ
+    (the engines may neither resolve nor verify its cluster) unless the engines
+    see a root clearly right of it (it is not the rightmost there). They are
+    certified lazily in that order until the best certified α is no larger than
+    the next rank; certification only raises α (:func:`.verify.certify`).
+    """
     u = np.array([p[1] for p in points])
     v = np.array([p[2] for p in points])
     alpha = verified_abscissa(plane.model(u, v), modes)
-    score = []
+    rank = []
     for (what, _, _, sigma, _), a in zip(points, alpha, strict=True):
-        # a root cluster at σ is only resolved to ~(ε·scale)^(1/3): 1e-3
-        if what == "exact" and not abs(a - sigma) <= 1e-3 * (1 + abs(sigma)):
-            score.append(np.inf)  # the multiple root is not the rightmost there
+        tol = 1e-3 * (1 + abs(sigma))  # a cluster is resolved to ~(ε·scale)^(1/3)
+        if what == "exact":
+            rank.append(np.inf if np.isfinite(a) and a > sigma + tol else sigma)
         else:
-            score.append(max(a, sigma))
-    order = np.argsort(score, kind="stable")
-    for k in order:
+            rank.append(a)
+    order = np.argsort(rank, kind="stable")
+    best = None
+    for n, k in enumerate(order):
         what, kpe, kde, sigma, cand = points[k]
-        if not np.isfinite(score[k]):
+        if not np.isfinite(rank[k]):
             break
-        # an exact multiple root is certified from its own σ (the engines see a
-        # root cluster only to ~(ε·scale)^(1/3)); others from the engines' α
         a, ver = certify(
-            plane.model(kpe, kde), sigma if what == "exact" else score[k], modes
+            plane.model(kpe, kde), sigma if what == "exact" else rank[k], modes
         )
-        if ver.verified or ver.margin is not None or k == order[-1]:
-            return _optimum(plane, kpe, kde, a, ver, cand, window, modes, len(points))
-    kpe, kde = points[order[0]][1], points[order[0]][2]
-    a, ver = certify(plane.model(kpe, kde), float(alpha[order[0]]), modes)
-    return _optimum(plane, kpe, kde, a, ver, None, window, modes, len(points))
+        if what == "exact" and a > sigma + 1e-3 * (1 + abs(sigma)):
+            continue  # another root is the rightmost at these gains
+        if ver.margin is not None and (best is None or a < best[0]):
+            best = (a, kpe, kde, ver, cand)
+        nxt = rank[order[n + 1]] if n + 1 < len(order) else np.inf
+        if best is not None and best[0] <= nxt:
+            break
+    if best is None:  # nothing certified: the best map point, as it is
+        kpe, kde = points[0][1], points[0][2]
+        a, ver = certify(plane.model(kpe, kde), float(alpha[0]), modes)
+        best = (a, kpe, kde, ver, None)
+    a, kpe, kde, ver, cand = best
+    return _optimum(plane, kpe, kde, a, ver, cand, window, modes, len(points))
 
 
 def _optimum(plane, kpe, kde, alpha, ver, cand, window, modes, n) -> Optimum:
