@@ -28,6 +28,8 @@ FIGURES = (
     "sway4",
     "sway5",
     "recovery",
+    "design",
+    "design_margin",
 )
 
 
@@ -42,8 +44,9 @@ def test_dry_run_of_the_default_config_plans_every_output(tmp_path):
     out = snakemake(wd, "-n", "--quiet", "rules")
     planned = planned_rules(out.stdout + out.stderr)
     # 15 x 15 delays in chunks of 75 for 4 gain sets: 3 chunks each; 8 charts
-    # (fig2, fig3b, 3 + 3 panels); tau_e* for 4 gain sets; 10 figures; a sway job
-    # per Fig. 4/5 and one recovery job per Fig. 5 panel (2 x 15 x 15 points)
+    # (fig2, fig3b, 3 + 3 panels); tau_e* for 4 gain sets; 12 figures; a sway job
+    # per Fig. 4/5 and one recovery job per Fig. 5 panel (2 x 15 x 15 points); the
+    # design aggregate (the design itself runs inside the area-map jobs)
     assert planned == {
         "area_map_chunk": 12,
         "aggregate_areas": 1,
@@ -65,6 +68,9 @@ def test_dry_run_of_the_default_config_plans_every_output(tmp_path):
         "figure_sway4": 1,
         "figure_sway5": 1,
         "figure_recovery": 1,
+        "aggregate_design": 1,
+        "figure_design": 1,
+        "figure_design_margin": 1,
         "all": 1,
     }
     assert not (wd / "results").exists()
@@ -130,6 +136,45 @@ def test_tiny_run_produces_the_areas_contract(tiny_run):
         assert np.all(ds.health.values == 0)  # every spurious root was cleared
         # P2 at tau_b = 0.2, tau_e = 0.1 cannot be stabilized (paper: up to 0.071 s)
         assert float(ds.area.sel(gains="P2", tau_b=0.2, tau_e=0.1)) == 0.0
+
+
+def test_tiny_run_produces_the_design_contract(tiny_run):
+    """design.nc: CF attributes and provenance; each optimum's abscissa is what
+    the reference engine finds at its gains, its tau_e margin is on the boundary."""
+    from delaystab.model.models import assisted_model
+    from delaystab.spectrum.rightmost import rightmost
+
+    from ..unit.design.reference import cluster_truth
+
+    with xr.open_dataset(tiny_run / "results" / "design.nc") as ds:
+        assert ds.alpha_opt.dims == ("gains", "tau_b", "tau_e")
+        for name in ds.variables:
+            assert {"units", "long_name"} <= set(ds[name].attrs), name
+        assert {"git_commit", "config_sha256", "galerkin_modes"} <= set(ds.attrs)
+        for g, name in enumerate(ds.gains.values):
+            kp, kd = float(ds.Kpb[g]), float(ds.Kdb[g])
+            for i, tb in enumerate(ds.tau_b.values):
+                for j, te in enumerate(ds.tau_e.values):
+                    at = {"gains": g, "tau_b": i, "tau_e": j}
+                    kpe, kde = float(ds.Kpe_opt[at]), float(ds.Kde_opt[at])
+                    assert kpe >= 0 and kde >= 0
+                    dde = assisted_model(kp, kd, tb, kpe, kde, te)
+                    ref = float(rightmost(dde, method="eig").spectral_abscissa)
+                    got = float(ds.alpha_opt[at])
+                    multiple = np.isfinite(float(ds.equations_residual[at]))
+                    if multiple and got < ref < got + 1e-3:
+                        # a multiple root: the engines see it to ~1e-4 only
+                        ref = min(ref, cluster_truth(kp, kd, tb, te, kpe, kde, got))
+                    assert got >= ref - 1e-9, name
+                    assert str(ds.kind.values[g, i, j])
+                    up = float(ds.tau_e_upper[at])
+                    if np.isfinite(up):
+                        edge = assisted_model(kp, kd, tb, kpe, kde, up)
+                        a = float(rightmost(edge).spectral_abscissa)
+                        assert abs(a) < 1e-8
+    with open(tiny_run / "results" / "tables" / "design.csv") as fh:
+        rows = list(csv.DictReader(fh))
+    assert len(rows) == 8 and {"kind", "alpha_opt_per_s"} <= set(rows[0])
 
 
 def test_chunk_files_hold_maps_boundaries_and_health(tiny_run):

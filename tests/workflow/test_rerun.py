@@ -24,6 +24,22 @@ FIGURES = {
     "figure_sway4",
     "figure_sway5",
     "figure_recovery",
+    "figure_design",
+    "figure_design_margin",
+}
+#: What the design keys rerun. The design runs inside the area-map jobs (they
+#: start from the margin maps those jobs compute, for free), so a design key
+#: reruns those jobs, and with them everything that reads the chunk files: both
+#: aggregates, Fig. 6 (chunks), Fig. 7 (areas.nc) and the design figures. The
+#: areas and maps they rewrite are the same numbers as before.
+DESIGN_RERUNS = {
+    "area_map_chunk",
+    "aggregate_areas",
+    "aggregate_design",
+    "figure_6",
+    "figure_7",
+    "figure_design",
+    "figure_design_margin",
 }
 SWAY = {"sway", "figure_sway4", "figure_sway5"}
 RECOVERY = {"recovery_chunk", "aggregate_recovery", "figure_recovery"}
@@ -50,6 +66,9 @@ RERUNS = [
             "sway",
             "figure_sway5",
             *RECOVERY,
+            "aggregate_design",
+            "figure_design",
+            "figure_design_margin",
         },
     ),
     # the recovery figure draws the linear boundary from the Fig. 5 charts
@@ -72,10 +91,20 @@ RERUNS = [
             "tau_e_max",
             "table_tau_e_max",
             "table_convergence",
+            "aggregate_design",
             *(FIGURES - {"figure_2"}),
             *SWAY,
             *RECOVERY,
         },
+    ),
+    ("design:\n  rounds: 21\n", DESIGN_RERUNS),
+    ("design:\n  tau_max: 0.9\n", DESIGN_RERUNS),
+    # the starting map of the design command only: no job uses it
+    ("design:\n  grid: 51\n", set()),
+    # off: the chunks are recomputed without the design, nothing reads them anew
+    (
+        "design:\n  enabled: false\n",
+        {"area_map_chunk", "aggregate_areas", "figure_6", "figure_7"},
     ),
     ("figures:\n  formats: [png]\n", set()),
     # the nonlinear keys rerun only the nonlinear jobs that use them

@@ -25,3 +25,6 @@ nonlinear:
     refine: 1
     step_check_points: 2
     chunk_size: 18
+design:
+  starts: 1
+  rounds: 20

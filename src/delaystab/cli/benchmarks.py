@@ -8,6 +8,7 @@ import argparse
 from ..bench import (
     benchmark_area,
     benchmark_chart,
+    benchmark_design,
     benchmark_simulation,
     benchmark_tau_e_max,
 )
@@ -89,6 +90,19 @@ def _register_bench_sim(sub) -> None:
     p.set_defaults(func=_bench_sim)
 
 
+def _bench_design(args: argparse.Namespace) -> int:
+    d = {k: default(f"design.{k}") for k in ("grid", "rounds", "starts")}
+    out = benchmark_design(
+        modes=args.modes,
+        tau_max=default("design.tau_max"),
+        gain_max=default("design.gain_max"),
+        repeat=args.repeat,
+        **d,
+    )
+    emit(args, out, "\n".join(f"{k:>32}: {v}" for k, v in out.items()))
+    return 0
+
+
 def register(sub) -> None:
     """Add the commands of this module to the subparsers ``sub``."""
     p = sub.add_parser(
@@ -153,3 +167,21 @@ def register(sub) -> None:
     add_json(p)
     p.set_defaults(func=_bench_area)
     _register_bench_sim(sub)
+
+    p = sub.add_parser(
+        "bench-design",
+        help="seconds per design call and per margins call",
+        description="Times the design command's computation (P1, tau_b = 0.2 s, "
+        "tau_e = 0.1 s, first quadrant and plane) and the margins command's "
+        "(P0, tau_b = 0.2 s, tau_e = 0.05 s, K_pe = 500, K_de = 300), best of "
+        "REPEAT runs, on one thread, with the configured design defaults.",
+    )
+    p.add_argument(
+        "--repeat",
+        type=integer(1, 100),
+        default=3,
+        help="report the best of this many runs (default 3)",
+    )
+    add_modes(p)
+    add_json(p)
+    p.set_defaults(func=_bench_design)

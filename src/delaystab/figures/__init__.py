@@ -12,7 +12,7 @@ from typing import Any
 
 from matplotlib.figure import Figure
 
-from . import charts, studies, timedomain
+from . import charts, design, studies, timedomain
 from .common import save
 
 __all__ = ["MAKERS", "draw_figure"]
@@ -30,6 +30,8 @@ MAKERS: dict[str, Callable[..., Figure]] = {
     "sway4": timedomain.sway,
     "sway5": timedomain.sway,
     "recovery": timedomain.recovery,
+    "design": design.design,
+    "design_margin": design.design_margin,
 }
 
 

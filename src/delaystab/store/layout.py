@@ -10,6 +10,8 @@ __all__ = [
     "AREAS",
     "AREAS_TABLE",
     "CONVERGENCE_TABLE",
+    "DESIGN",
+    "DESIGN_TABLE",
     "HEALTH_TABLE",
     "RECOVERY",
     "RECOVERY_TABLE",
@@ -32,6 +34,9 @@ CONVERGENCE_TABLE = "tables/convergence.csv"
 TAU_E_MAX_TABLE = "tables/tau_e_max.csv"
 RECOVERY = "recovery.nc"
 RECOVERY_TABLE = "tables/recovery.csv"
+#: Exoskeleton design (issue 11): the optimum per combination and its margins.
+DESIGN = "design.nc"
+DESIGN_TABLE = "tables/design.csv"
 
 
 def chunk_id(k: int) -> str:

@@ -17,6 +17,7 @@ from typing import Any
 from ..model.models import BodyConstants
 from ..model.paper import REFLEX_POINTS
 from ..store import layout
+from ..study.design import DesignSettings
 from ..study.health import HealthTolerances
 from .config import axis_values, chunk_combinations
 from .plan_nonlinear import NonlinearSpecs
@@ -24,6 +25,7 @@ from .specs import (
     AggregateSpec,
     AreaMapChunkSpec,
     ConvergenceSpec,
+    DesignAggregateSpec,
     FigureSpec,
     PanelChartSpec,
     PendulumChartSpec,
@@ -31,7 +33,14 @@ from .specs import (
     TauEMaxSpec,
 )
 
-__all__ = ["FIGURES", "NONLINEAR_FIGURES", "FigureJob", "Plan", "panel_names"]
+__all__ = [
+    "DESIGN_FIGURES",
+    "FIGURES",
+    "NONLINEAR_FIGURES",
+    "FigureJob",
+    "Plan",
+    "panel_names",
+]
 
 #: Folder of the results, relative to the workflow's working directory.
 RESULTS = "results"
@@ -74,10 +83,15 @@ FIGURES = (
     ("sway4", "figure_sway4", "sway4.rst"),
     ("sway5", "figure_sway5", "sway5.rst"),
     ("recovery", "figure_recovery", "recovery.rst"),
+    ("design", "figure_design", "design.rst"),
+    ("design_margin", "figure_design_margin", "design_margin.rst"),
 )
 
 #: The figures of the nonlinear model (planned only with ``nonlinear.enabled``).
 NONLINEAR_FIGURES = frozenset({"sway4", "sway5", "recovery"})
+
+#: The figures drawn only with the design outputs on (``design.enabled``).
+DESIGN_FIGURES = ("design", "design_margin")
 
 
 def _results(path: str) -> str:
@@ -118,6 +132,23 @@ class Plan(NonlinearSpecs):
     def constants(self) -> BodyConstants:
         return BodyConstants(
             **{k: float(v) for k, v in self.config["constants"].items()}
+        )
+
+    @property
+    def design_enabled(self) -> bool:
+        return bool(self.config["design"]["enabled"])
+
+    def design_settings(self) -> DesignSettings:
+        """The design knobs; all zero when the design is off."""
+        d = self.config["design"]
+        if not self.design_enabled:
+            return DesignSettings(False, 0, 0, 0.0, 0.0)
+        return DesignSettings(
+            True,
+            int(d["starts"]),
+            int(d["rounds"]),
+            float(d["tau_max"]),
+            float(d["gain_max"]),
         )
 
     @property
@@ -207,6 +238,16 @@ class Plan(NonlinearSpecs):
             window=str(area["window"]),
             health_modes_offset=int(area["health_modes_offset"]),
             constants=self.constants,
+            design=self.design_settings(),
+        )
+
+    def design_aggregate_spec(self) -> DesignAggregateSpec:
+        return DesignAggregateSpec(
+            gains=tuple((g, self.pair(g)) for g in self.gains),
+            tau_b=tuple(float(t) for t in self.tau_b),
+            tau_e=tuple(float(t) for t in self.tau_e),
+            modes=self.modes,
+            design=self.design_settings(),
         )
 
     def aggregate_spec(self) -> AggregateSpec:
@@ -279,12 +320,15 @@ class Plan(NonlinearSpecs):
 
     # --------------------------------------------------------------- figures
     def figures(self) -> list[FigureJob]:
-        """One :class:`FigureJob` per row of :data:`FIGURES`."""
+        """One :class:`FigureJob` per row of :data:`FIGURES` (the nonlinear
+        figures only with ``nonlinear.enabled``, the design figures only with
+        ``design.enabled``)."""
         on = bool(self.nonlinear["enabled"])
         return [
             self._figure(name, rule, caption)
             for name, rule, caption in FIGURES
-            if on or name not in NONLINEAR_FIGURES
+            if (on or name not in NONLINEAR_FIGURES)
+            and (self.design_enabled or name not in DESIGN_FIGURES)
         ]
 
     def _figure(self, name: str, rule: str, caption: str) -> FigureJob:
@@ -340,12 +384,15 @@ class Plan(NonlinearSpecs):
                 _results(layout.chart_file(c)) for c in self.basin_panels.values()
             ]
             return {"recovery": _results(layout.RECOVERY), "charts": charts}, {}
+        if name in DESIGN_FIGURES:
+            return {"design": _results(layout.DESIGN)}, {}
         raise KeyError(name)  # pragma: no cover - FIGURES lists every name
 
     # --------------------------------------------------------------- targets
     def data_files(self) -> list[str]:
         """Every HDF5/NetCDF file the run writes (chunks, charts, τ_e*, areas,
-        and with ``nonlinear.enabled`` the sways and recovery maps)."""
+        with ``nonlinear.enabled`` the sways and recovery maps, with
+        ``design.enabled`` the design dataset)."""
         out = [f for g in self.gains for f in self.chunk_files(g)]
         out += [_results(layout.chart_file(c)) for c in self.charts]
         out += self.tau_e_max_files()
@@ -354,6 +401,8 @@ class Plan(NonlinearSpecs):
         out += [f for files in self.recovery_chunk_files().values() for f in files]
         if self.nonlinear["enabled"]:
             out.append(_results(layout.RECOVERY))
+        if self.design_enabled:
+            out.append(_results(layout.DESIGN))
         return out
 
     def targets(self) -> list[str]:
@@ -376,6 +425,8 @@ class Plan(NonlinearSpecs):
         ]
         if self.nonlinear["enabled"]:
             out.append(_results(layout.RECOVERY_TABLE))
+        if self.design_enabled:
+            out.append(_results(layout.DESIGN_TABLE))
         for job in self.figures():
             out += job.outputs
         return out

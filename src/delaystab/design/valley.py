@@ -1,0 +1,198 @@
+"""Following a valley of α: a tie of rightmost roots one condition short of square.
+
+Where two branches of roots tie for rightmost in the interior (a real root and a
+pair, two pairs), the tie is a curve in the gain plane along which α is smooth;
+a local search stalls in such a valley. Parameterized by the common real part
+σ (for a fixed σ the tie is a square system in the ω_j and the gains), the curve
+is followed towards smaller σ while the tied roots stay the rightmost and the
+gains stay in the window; the end, bisected, is where a further root joins the
+tie or the curve meets an edge: a square active set, solved exactly.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..spectrum.rightmost import rightmost
+from .multiple import ActiveSet, Candidate, active_set, refine
+from .structure import ExoPlane
+from .verify import verified_abscissa
+
+__all__ = ["follow_real_pair", "follow_valley"]
+
+
+def _ok(plane, c: Candidate | None, window: str, modes: int) -> bool:
+    """On the curve, in the window, and the tie is the rightmost."""
+    if c is None or (window == "first-quadrant" and (c.Kpe < 0 or c.Kde < 0)):
+        return False
+    a = float(verified_abscissa(plane.model(c.Kpe, c.Kde), modes))
+    return a <= c.sigma + 1e-7 * (1 + abs(c.sigma))
+
+
+def follow_valley(
+    plane: ExoPlane,
+    s: ActiveSet,
+    start: Candidate,
+    window: str,
+    modes: int,
+    *,
+    steps: int = 24,
+) -> Candidate | None:
+    """The end of the valley of active set ``s`` below ``start`` (σ decreasing),
+    solved as the square active set found there; ``None`` if it cannot be."""
+    good, d = start, 1e-3 * (1 + abs(start.sigma))
+    bad_sigma = None
+    for _ in range(steps):  # doubling steps down the valley
+        c = _at(plane, s, good, good.sigma - d)
+        if _ok(plane, c, window, modes):
+            good, d = c, 2.0 * d
+        else:
+            bad_sigma = good.sigma - d
+            break
+    if bad_sigma is None:
+        return None
+    for _ in range(40):  # bisect its end in σ (the exact solve finishes it)
+        mid = 0.5 * (good.sigma + bad_sigma)
+        c = _at(plane, s, good, mid)
+        if _ok(plane, c, window, modes):
+            good = c
+        else:
+            bad_sigma = mid
+        if good.sigma - bad_sigma <= 1e-7 * (1 + abs(good.sigma)):
+            break
+    return _close(plane, good, window, modes)
+
+
+def _at(plane, s: ActiveSet, prev: Candidate, sigma: float) -> Candidate | None:
+    omegas = [z.imag for z in prev.roots if z.imag > 0]
+    return refine(plane, prev.Kpe, prev.Kde, s, sigma, omegas, fix_sigma=True)
+
+
+def _close(plane, end: Candidate, window: str, modes: int) -> Candidate | None:
+    """The square active set at the end of a valley, solved from there."""
+    r = rightmost(plane.model(end.Kpe, end.Kde), modes, k=6, candidates=8)
+    fixed = ()
+    if window == "first-quadrant":
+        tol = 1e-4 * max(abs(end.Kpe), abs(end.Kde), 1.0)
+        fixed = tuple(
+            n for n, v in (("Kpe", end.Kpe), ("Kde", end.Kde)) if abs(v) <= tol
+        )
+    for t in (1e-6, 1e-5, 1e-4, 1e-3):
+        s, sigma, omegas = active_set(
+            np.asarray(r.roots), end.sigma, t * (1 + abs(end.sigma)), 1e-2, fixed
+        )
+        if s.square:
+            c = refine(plane, end.Kpe, end.Kde, s, sigma, omegas)
+            if c is not None:
+                return c
+    return end
+
+
+def _real_pair_point(plane: ExoPlane, sigma: float, omega: float):
+    r"""The tie of a real root σ and a pair σ ± iω, by Newton in ω from ``omega``.
+
+    Both roots on the line :math:`x + y\lambda = G(\lambda)` give
+    :math:`\mathrm{Re}\,G(\sigma + i\omega) = G(\sigma)` (solved, with
+    derivative :math:`-\mathrm{Im}\,G'(\sigma + i\omega)`), then
+    :math:`y = \mathrm{Im}\,G(\sigma + i\omega)/\omega`,
+    :math:`x = G(\sigma) - y\sigma`. Returns (ω, K_pe, K_de) or ``None``.
+    """
+    g0 = float(plane.G(sigma).real[0])
+    w = float(omega)
+    for _ in range(30):
+        g = plane.G(sigma + 1j * w, 1)
+        f = float(g[0].real) - g0
+        fp = -float(g[1].imag)
+        if not (np.isfinite(f) and np.isfinite(fp)) or fp == 0.0:
+            return None
+        step = f / fp
+        w -= step
+        if w <= 0:
+            return None
+        if abs(step) <= 1e-14 * (1.0 + w):
+            break
+    else:
+        return None
+    y = float(plane.G(sigma + 1j * w).imag[0]) / w
+    kpe, kde = plane.axes.to_user(g0 - y * sigma, y)
+    return w, float(kpe), float(kde)
+
+
+def _trace(plane, sigmas, omega, limit: float):
+    """Continuation of the real + pair tie over decreasing ``sigmas``: the
+    points found, until Newton fails or the gains exceed ``limit``."""
+    pts = []
+    for sg in sigmas:
+        p = _real_pair_point(plane, float(sg), omega)
+        if p is None or max(abs(p[1]), abs(p[2])) > limit:
+            break
+        omega = p[0]
+        pts.append((float(sg), *p))
+    return pts
+
+
+def _status(plane, pts, window: str, modes: int) -> np.ndarray:
+    """Per traced tie: 0 rightmost and in the window, 1 not the rightmost,
+    2 outside the first quadrant through K_pe < 0, 3 through K_de < 0."""
+    if not pts:
+        return np.zeros(0, int)
+    sg, _, kpe, kde = (np.array(c) for c in zip(*pts, strict=True))
+    out = np.zeros(sg.size, int)
+    if window == "first-quadrant":
+        out[kde < 0] = 3
+        out[kpe < 0] = 2
+    inside = out == 0
+    if inside.any():
+        a = verified_abscissa(plane.model(kpe[inside], kde[inside]), modes)
+        s = sg[inside]
+        out[np.flatnonzero(inside)[a > s + 1e-7 * (1.0 + np.abs(s))]] = 1
+    return out
+
+
+def follow_real_pair(
+    plane: ExoPlane,
+    start: Candidate,
+    window: str,
+    modes: int,
+    *,
+    steps: int = 27,
+    refinements: int = 4,
+    points: int = 16,
+) -> Candidate | None:
+    """:func:`follow_valley` for the common valley, a real root tied with a pair
+    inside the window, vectorized: the tie is traced by continuation in ω
+    (no linear algebra), the traced points are checked in one batch per round,
+    and the end is bracketed by ``refinements`` rounds of ``points`` more; an end
+    on an edge is then solved as the edge's square tie, any other end as the
+    square active set found there."""
+    omega = max(z.imag for z in start.roots)
+    d = 1e-6 * (1.0 + abs(start.sigma))
+    limit = 1e3 * (1.0 + max(abs(start.Kpe), abs(start.Kde)))
+    pts = _trace(plane, start.sigma - d * 2.0 ** np.arange(steps), omega, limit)
+    st = _status(plane, pts, window, modes)
+    if np.all(st == 0):
+        return None  # no end within the traced range
+    k = int(np.flatnonzero(st)[0])
+    good = pts[k - 1] if k else (start.sigma, omega, start.Kpe, start.Kde)
+    bad, why = pts[k], int(st[k])
+    for _ in range(refinements):
+        sub = _trace(
+            plane, np.linspace(good[0], bad[0], points + 2)[1:-1], good[1], limit
+        )
+        ss = _status(plane, sub, window, modes)
+        if ss.size == 0 or ss[0] != 0:
+            bad = sub[0] if ss.size else bad
+            why = int(ss[0]) if ss.size else why
+            continue
+        nz = np.flatnonzero(ss)
+        good = sub[(nz[0] if nz.size else len(sub)) - 1]
+        if nz.size:
+            bad, why = sub[nz[0]], int(ss[nz[0]])
+    sg, w, kpe, kde = good
+    if why in (2, 3):  # the valley leaves the quadrant: the tie on that edge
+        edge = ("Kpe",) if why == 2 else ("Kde",)
+        c = refine(plane, kpe, kde, ActiveSet(1, (1,), edge), sg, [w])
+        if c is not None:
+            return c
+    end = Candidate(kpe, kde, sg, (complex(sg), complex(sg, w)), start.kind, 0.0)
+    return _close(plane, end, window, modes)
