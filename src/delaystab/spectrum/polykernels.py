@@ -15,7 +15,14 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-__all__ = ["count_in_disk", "count_right", "horner", "newton_root", "track_sweep"]
+__all__ = [
+    "count_in_disk",
+    "count_right",
+    "horner",
+    "newton_root",
+    "poly_roots",
+    "track_sweep",
+]
 
 _JIT = {"cache": True, "nogil": True}
 
@@ -214,6 +221,96 @@ def _known_right(tracked, sigma):
 
 
 @numba.njit(**_JIT)
+def poly_roots(c):
+    """All roots of p: eigenvalues of the companion matrix of p(s w) / (c_n s^n),
+    s the geometric mean of the roots' moduli (so the matrix is balanced in size),
+    then one Newton polish each on p. Complex arithmetic throughout (LAPACK zgeev).
+    """
+    n = c.shape[0] - 1
+    s = 1.0
+    if c[0] != 0.0:
+        s = abs(c[0] / c[n]) ** (1.0 / n)
+        if not (s > 0.0 and np.isfinite(s)):
+            s = 1.0
+    M = np.zeros((n, n), np.complex128)
+    sk = 1.0
+    for k in range(n):  # monic scaled coefficients: c_k s^k / (c_n s^n)
+        M[0, n - 1 - k] = -c[k] * sk
+        sk *= s
+    for j in range(n):
+        M[0, j] /= c[n] * sk
+    for j in range(1, n):
+        M[j, j - 1] = 1.0
+    w = np.linalg.eigvals(M)
+    out = np.empty(n, np.complex128)
+    for j in range(n):
+        z, _ = newton_root(c, w[j] * s, 8)
+        out[j] = z if np.isfinite(z.real) and np.isfinite(z.imag) else w[j] * s
+    return out
+
+
+@numba.njit(**_JIT)
+def _top_starts(c, start):
+    """``start`` <- the rightmost roots of p (Im >= 0 representatives, decreasing
+    real part, NaN padded): the reseed of a point the tracking lost."""
+    z = poly_roots(c)
+    k = start.shape[0]
+    for t in range(k):
+        start[t] = np.nan + 0j
+    got = 0
+    used = np.zeros(z.shape[0], np.bool_)
+    for _ in range(k):
+        best = -1
+        for j in range(z.shape[0]):
+            if used[j] or z[j].imag < -1e-12 * (1.0 + abs(z[j])):
+                continue
+            if best < 0 or z[j].real > z[best].real:
+                best = j
+        if best < 0:
+            break
+        used[best] = True
+        start[got] = _upper(z[best])
+        got += 1
+
+
+@numba.njit(**_JIT)
+def _track_point(c, start, out, width, radius, work):
+    """Newton from ``start`` to ``out`` (sorted, duplicates dropped) and the two
+    certificates of :func:`track_sweep`; whether the point is certified."""
+    k = start.shape[0]
+    degree = c.shape[0] - 1
+    for t in range(k):
+        out[t] = np.nan + 0j
+    got = 0
+    for t in range(k):
+        z0 = start[t]
+        if not np.isfinite(z0.real):
+            continue
+        z, conv = newton_root(c, z0, 60)
+        if not conv:
+            return False
+        z = _upper(z)
+        dup = False
+        for u in range(got):
+            if abs(z - out[u]) <= 1e-6 * (1.0 + abs(z)):
+                dup = True
+        if not dup:
+            out[got] = z
+            got += 1
+    if got == 0:
+        return False
+    for t in range(got):  # insertion sort by decreasing real part
+        u = t
+        while u > 0 and out[u].real > out[u - 1].real:
+            out[u], out[u - 1] = out[u - 1], out[u]
+            u -= 1
+    if count_in_disk(c, radius, work) != degree:
+        return False
+    sigma = out[0].real - width
+    return count_right(c, sigma, work) == _known_right(out, sigma)
+
+
+@numba.njit(**_JIT)
 def track_sweep(pc, row, seeds, anchor, width, radius):
     """Follow the ``k`` rightmost roots of every polynomial of a grid.
 
@@ -224,7 +321,11 @@ def track_sweep(pc, row, seeds, anchor, width, radius):
     every start converges, all roots lie in the disk of ``radius`` (a Routh count
     on the Moebius image), and the Routh count right of ``Re a - width`` (``a``
     the rightmost tracked root) equals the tracked roots there: then ``a`` is the
-    rightmost root and every root within ``width`` of it is tracked.
+    rightmost root and every root within ``width`` of it is tracked. A point that
+    fails from its neighbour's roots (a root entered the band from the left, two
+    starts fell on one root) is tried once more from the rightmost of all roots
+    of its polynomial (:func:`poly_roots`), so that tracking resumes from there.
+    The certificates, not the starts, decide ``ok``.
 
     Parameters
     ----------
@@ -241,16 +342,19 @@ def track_sweep(pc, row, seeds, anchor, width, radius):
     -------
     roots : complex (n, k)
     ok : bool (n,)
+    reseeded : int
+        How many points needed the reseed.
     """
     n, deg1 = pc.shape
     k = seeds.shape[1]
-    degree = deg1 - 1
     work = np.empty(6 * deg1 + 16)
     roots = np.full((n, k), np.nan + 0j)
     ok = np.zeros(n, np.bool_)
     last = -1
+    reseeded = 0
     start = np.empty(k, np.complex128)
     for i in range(n):
+        have = True
         if anchor[i] or i == 0:
             for t in range(k):
                 start[t] = seeds[i, t]
@@ -259,42 +363,21 @@ def track_sweep(pc, row, seeds, anchor, width, radius):
             if not ok[j]:
                 j = last
             if j < 0:
-                continue
-            for t in range(k):
-                start[t] = roots[j, t]
+                have = False
+            else:
+                for t in range(k):
+                    start[t] = roots[j, t]
         c = pc[i]
-        good = True
-        got = 0
-        for t in range(k):
-            z0 = start[t]
-            if not np.isfinite(z0.real):
-                continue
-            z, conv = newton_root(c, z0, 60)
-            if not conv:
-                good = False
-                break
-            z = _upper(z)
-            dup = False
-            for u in range(got):
-                if abs(z - roots[i, u]) <= 1e-6 * (1.0 + abs(z)):
-                    dup = True
-            if not dup:
-                roots[i, got] = z
-                got += 1
-        if not good or got == 0:
-            continue
-        for t in range(got):  # insertion sort by decreasing real part
-            u = t
-            while u > 0 and roots[i, u].real > roots[i, u - 1].real:
-                roots[i, u], roots[i, u - 1] = roots[i, u - 1], roots[i, u]
-                u -= 1
-        if count_in_disk(c, radius, work) != degree:
-            continue
-        sigma = roots[i, 0].real - width
-        if count_right(c, sigma, work) == _known_right(roots[i], sigma):
+        if have and _track_point(c, start, roots[i], width, radius, work):
             ok[i] = True
             last = i
-    return roots, ok
+            continue
+        _top_starts(c, start)
+        reseeded += 1
+        if _track_point(c, start, roots[i], width, radius, work):
+            ok[i] = True
+            last = i
+    return roots, ok, reseeded
 
 
 @numba.njit(**_JIT)

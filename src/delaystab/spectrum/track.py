@@ -119,9 +119,9 @@ def rightmost_track(
     seeds = np.full((m, TRACKED), np.nan + 0j)
     anchor = np.zeros(m, dtype=bool)
     seeds[0], anchor[0] = _eig_top(red, flat[:1], TRACKED)[0], True
-    tracked, ok = track_sweep(pc, row, seeds, anchor, width + slack, radius)
-    # a second sweep restarts from the eigenvalues where the first lost its way
-    # (a root entering the band, a seed on the wrong root)
+    tracked, ok, _ = track_sweep(pc, row, seeds, anchor, width + slack, radius)
+    # a second sweep restarts from the eigenvalues of T where the first could not
+    # certify even from all roots of p (a root within rounding of the band edge)
     lost = np.flatnonzero(~ok)
     exact = np.full((m, ncand), np.nan + 0j)  # eigenvalues known from a solve
     solved = np.zeros(m, dtype=bool)
@@ -133,7 +133,7 @@ def rightmost_track(
             exact[idx] = top[:, :ncand]
         solved[lost] = True
         anchor[lost] = True
-        tracked, ok = track_sweep(pc, row, seeds, anchor, width + slack, radius)
+        tracked, ok, _ = track_sweep(pc, row, seeds, anchor, width + slack, radius)
 
     gal = np.full((m, 1), np.nan + 0j)
     roots = np.full((m, 1), np.nan + 0j)

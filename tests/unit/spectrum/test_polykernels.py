@@ -11,6 +11,7 @@ from delaystab.spectrum.polykernels import (
     count_right,
     horner,
     newton_root,
+    poly_roots,
 )
 
 WORK = np.empty(256)
@@ -71,3 +72,19 @@ def test_newton_converges_to_the_nearest_root_and_says_so():
     p, dp = horner(c, z)
     assert abs(p) < 1e-9 * np.sum(np.abs(c) * abs(z) ** np.arange(c.size))
     assert abs(dp - P.polyval(z, P.polyder(c))) < 1e-6 * abs(dp)
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_all_roots_of_a_polynomial_match_numpy(seed):
+    """The reseed of the tracking engine: every root of p, across three decades
+    of moduli, to the accuracy the conditioning allows."""
+    rng = np.random.default_rng(seed)
+    for _ in range(200):
+        n = int(rng.integers(2, 17))
+        c, _ = _random_poly(rng, n)
+        got = np.sort_complex(poly_roots(c))
+        ref = np.sort_complex(np.roots(c[::-1]))
+        assert got.shape == (n,)
+        # each root within a relative backward-error margin of numpy's
+        d = np.abs(got[:, None] - ref[None, :]).min(axis=1)
+        assert np.all(d <= 1e-6 * (1 + np.abs(got))), (c, got, ref)

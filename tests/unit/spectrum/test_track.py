@@ -73,6 +73,27 @@ def test_charts_of_figs_4_to_6_equal_the_reference(name, tau_b, tau_e):
     _same(fast, rightmost(dde, method="eig"))
 
 
+def test_a_root_entering_the_band_is_picked_up_by_a_reseed():
+    """At P = (0.68, 0.1), tau_b = 0.2 s, tau_e = 0.1 s the second-rightmost root is
+    not among the tracked ones after a few points (it comes from the left): the
+    point fails its count, is reseeded from all roots of its polynomial and the
+    tracking resumes. Before the reseed ~90 % of that map went to eigensolves."""
+    dde = _grid((0.68, 0.1), 0.2, 0.1, 61)
+    flat = dde.ravel()
+    basis = poly_basis(flat.delays, 14)
+    pc = charpoly(flat, basis)
+    radius = _radius(basis.reduced, flat[:1])
+    seeds = np.full((flat.size, TRACKED), np.nan + 0j)
+    anchor = np.zeros(flat.size, bool)
+    seeds[0], anchor[0] = _eig_top(basis.reduced, flat[:1], TRACKED)[0], True
+    _, ok, reseeded = track_sweep(pc, 61, seeds, anchor, 1e-2 * (1 + radius), radius)
+    assert 0 < reseeded < 0.05 * flat.size
+    assert ok.mean() >= 0.98
+    fast = rightmost(dde, method="fast")
+    assert TrackStats.certified >= 0.98 * np.sum(~fast.flagged)
+    _same(fast, rightmost(dde, method="eig"))
+
+
 def test_a_path_through_the_plane_is_tracked_as_one_row():
     t = np.linspace(0.0, 1.0, 400)
     dde = assisted_model(2.13, 0.69, 0.2, 1500 * t, 300 * np.sin(3 * t), 0.1)
@@ -126,7 +147,7 @@ def test_the_certificates_on_every_combination_of_the_default_study():
                     _eig_top(basis.reduced, flat[:1], TRACKED)[0],
                     True,
                 )
-                tracked, ok = track_sweep(pc, 21, seeds, anchor, width, radius)
+                tracked, ok, _ = track_sweep(pc, 21, seeds, anchor, width, radius)
                 ev = np.linalg.eigvals(basis.reduced.assemble(flat))
                 top = ev[np.arange(flat.size), np.argmax(ev.real, axis=1)]
                 assert np.all(np.abs(tracked[ok, 0].real - top[ok].real) <= 1e-8)
