@@ -21,6 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..model.dde import LinearDDE
+from .deltakernels import newton_flat
 
 __all__ = [
     "PolishResult",
@@ -204,14 +205,23 @@ def newton_polish(
 
 
 def newton_polish_flat(
-    dde: LinearDDE, lam0, *, tol: float = 1e-13, maxiter: int = 60
+    dde: LinearDDE,
+    lam0,
+    *,
+    tol: float = 1e-13,
+    maxiter: int = 60,
+    compiled: bool = True,
 ) -> PolishResult:
     """:func:`newton_polish` for one start per equation, iterating only the active.
 
     ``dde`` has a 1-D batch and ``lam0`` its shape. Element by element this is the
     same iteration, stopping rule and convergence test as :func:`newton_polish`
-    (same results), but converged or failed starts leave the working set, so the
-    cost follows the number of iterations each start needs, not the slowest one's.
+    (same results to rounding), but converged or failed starts leave the working
+    set, so the cost follows the number of iterations each start needs, not the
+    slowest one's. ``compiled`` (default): each start iterates in the compiled
+    loop of :func:`~delaystab.spectrum.deltakernels.newton_flat` (no per-step
+    array overhead, which dominates for the small batches of the design search);
+    ``False``: the numpy form below, the reference.
     """
     lam = np.array(lam0, dtype=complex)
     if dde.shape != lam.shape or lam.ndim != 1:
@@ -219,6 +229,25 @@ def newton_polish_flat(
             f"need a 1-D batch and one start per equation, got {dde.shape} and "
             f"{lam.shape}"
         )
+    if compiled:
+        m = lam.size
+
+        def arr(a, *shape):
+            return np.ascontiguousarray(a, dtype=float).reshape(m, *shape)
+
+        root, res, conv, its = newton_flat(
+            arr(dde.c0),
+            arr(dde.c1),
+            arr(dde.P, -1),
+            arr(dde.D, -1),
+            arr(dde.A, -1),
+            np.ascontiguousarray(dde.delays, dtype=float),
+            lam,
+            float(tol),
+            int(maxiter),
+            FLOOR_ULPS,
+        )
+        return PolishResult(root, res, conv, int(its))
     failed = np.zeros(lam.shape, dtype=bool)
     idx = np.arange(lam.size)
     sub, cur = dde, lam.copy()

@@ -12,6 +12,7 @@ import numpy as np
 
 from ..model.dde import LinearDDE
 from .characteristic import Coeffs, characteristic, term_scale
+from .deltakernels import phase_totals
 
 __all__ = ["MAX_COUNT_SAMPLES", "WorkLimitError", "count_roots_right_of"]
 
@@ -54,6 +55,7 @@ def count_roots_right_of(
     max_step: float = 0.05,
     max_refine: int = 40,
     max_samples: float | None = None,
+    compiled: bool = True,
 ) -> np.ndarray:
     """Number of roots of :math:`\\Delta` with real part greater than ``sigma``.
 
@@ -86,6 +88,10 @@ def count_roots_right_of(
     max_samples : float, optional
         Refuse (:class:`WorkLimitError`) a batch that needs more samples than this
         on the vertical line; ``None``: no limit.
+    compiled : bool
+        Walk the samples in the compiled kernel of
+        :mod:`~delaystab.spectrum.deltakernels` (default) or, ``False``, in blocks
+        of numpy arrays: the reference form of the same rules (same counts).
 
     Returns
     -------
@@ -107,7 +113,14 @@ def count_roots_right_of(
     taus = np.asarray(dde.delays)
     if ok.size:
         out[ok] = _count_batch(
-            flat[ok], float(sigma), R[ok], taus, max_step, max_refine, max_samples
+            flat[ok],
+            float(sigma),
+            R[ok],
+            taus,
+            max_step,
+            max_refine,
+            max_samples,
+            compiled=compiled,
         )
     return out.reshape(dde.shape)
 
@@ -124,8 +137,14 @@ def _count_batch(
     max_step: float,
     max_refine: int,
     max_samples: float | None = None,
+    *,
+    compiled: bool = True,
 ) -> np.ndarray:
     """:func:`_count_one` for a flat batch at once (same samples, same rules).
+
+    ``compiled``: one call of :func:`~delaystab.spectrum.deltakernels.phase_totals`
+    for the whole batch (memory O(1) per equation); otherwise the numpy blocks
+    below.
 
     Points are grouped into blocks of at most :data:`COUNT_BLOCK` samples; within a
     block every point has its own samples ``ω_j = j R / n`` (shorter rows padded
@@ -143,6 +162,8 @@ def _count_batch(
             f"{float(np.abs(flat.P).max()):.3g} 1/s^2) and the longest delay "
             f"({tmax:g} s) are too large together"
         )
+    if compiled:
+        return _count_compiled(flat, sigma, R, nsamp, taus, max_refine)
     out = np.full(flat.size, -1, dtype=int)
     order = np.argsort(nsamp, kind="stable")
     start = 0
@@ -156,6 +177,36 @@ def _count_batch(
         out[idx] = _count_block(flat[idx], sigma, R[idx], nsamp[idx], max_refine)
         start = stop
     return out
+
+
+def _count_compiled(flat, sigma, R, nsamp, taus, max_refine) -> np.ndarray:
+    def arr(a):
+        return np.ascontiguousarray(a, dtype=float)
+
+    total, end = phase_totals(
+        arr(flat.c0).ravel(),
+        arr(flat.c1).ravel(),
+        arr(flat.P).reshape(flat.size, -1),
+        arr(flat.D).reshape(flat.size, -1),
+        arr(flat.A).reshape(flat.size, -1),
+        arr(taus),
+        float(sigma),
+        arr(R),
+        np.ascontiguousarray(nsamp, dtype=np.int64),
+        int(max_refine),
+    )
+    return _counts(sigma, R, end, total, np.zeros(total.shape, bool))
+
+
+def _counts(sigma, R, end, total, on_line) -> np.ndarray:
+    """The count from the phase change along the line and Δ at its top end."""
+    lam_end = sigma + 1j * R
+    bracket = end / -(lam_end**2)
+    value = (2.0 * np.angle(lam_end) + np.angle(bracket) - total) / np.pi
+    with np.errstate(invalid="ignore"):
+        count = np.round(value)
+        good = np.isfinite(value) & (np.abs(value - count) <= 1e-3) & ~on_line
+    return np.where(good, count, -1).astype(int)
 
 
 def _count_block(
@@ -197,13 +248,8 @@ def _count_block(
         w0, w1 = np.concatenate([w0[~gl], wm[~gr]]), np.concatenate([wm[~gl], w1[~gr]])
         f0, f1 = np.concatenate([f0[~gl], fm[~gr]]), np.concatenate([fm[~gl], f1[~gr]])
         depth -= 1
-    lam_end = sigma + 1j * R
-    bracket = characteristic(sub, lam_end) / -(lam_end**2)
-    value = (2.0 * np.angle(lam_end) + np.angle(bracket) - total) / np.pi
-    with np.errstate(invalid="ignore"):
-        count = np.round(value)
-        good = np.isfinite(value) & (np.abs(value - count) <= 1e-3) & ~on_line
-    return np.where(good, count, -1).astype(int)
+    end = characteristic(sub, sigma + 1j * R)
+    return _counts(sigma, R, end, total, on_line)
 
 
 def _count_one(

@@ -9,6 +9,7 @@ from delaystab.spectrum.characteristic import (
     characteristic,
     characteristic_derivative,
     newton_polish,
+    newton_polish_flat,
 )
 
 
@@ -47,3 +48,50 @@ def test_newton_finds_exact_roots_of_a_polynomial_case():
     res = newton_polish(dde, np.array([1.5 + 0.1j, -2.5 - 0.1j]))
     np.testing.assert_allclose(np.sort(res.root.real), [-3.0, 2.0], atol=1e-14)
     assert res.converged.all()
+
+
+def test_compiled_flat_polish_is_the_numpy_iteration(rng):
+    """Same iterates to rounding, same convergence verdicts, same failures: random
+    starts near and far from roots (many damped steps, some never converge), a
+    start at a critical point (Δ' = 0: the step is not finite) and an equation
+    with three delays."""
+    n = 6000
+    dde = assisted_model(
+        rng.uniform(0, 4, n),
+        rng.uniform(0, 2, n),
+        0.2,
+        rng.uniform(0, 3000, n),
+        rng.uniform(-100, 800, n),
+        0.05,
+    )
+    lam0 = rng.normal(size=n) * 5 + 1j * np.abs(rng.normal(size=n)) * 30
+    for maxiter in (60, 5):
+        a = newton_polish_flat(dde, lam0, maxiter=maxiter, compiled=False)
+        b = newton_polish_flat(dde, lam0, maxiter=maxiter)
+        np.testing.assert_array_equal(a.converged, b.converged)
+        assert a.converged.any() and not a.converged.all()
+        both = a.converged
+        np.testing.assert_allclose(
+            b.root[both], a.root[both], rtol=0, atol=1e-12 * (1 + np.abs(a.root).max())
+        )
+        np.testing.assert_allclose(b.residual[both], a.residual[both], atol=1e-9)
+        assert a.iterations == b.iterations
+    # Δ(λ) = -λ² + 1 has Δ'(0) = 0: the first step is not finite, the start fails
+    flat = LinearDDE(np.array([1.0, 1.0]), 0.0, (0.1,), P=np.zeros((2, 1)))
+    for compiled in (False, True):
+        r = newton_polish_flat(flat, np.array([0.0, 0.5 + 0j]), compiled=compiled)
+        assert list(r.converged) == [False, True]
+        assert r.root[1] == pytest.approx(1.0)
+    three = LinearDDE(
+        rng.uniform(1, 5, 50),
+        0.3,
+        (0.05, 0.1, 0.2),
+        P=rng.uniform(0, 50, (50, 3)),
+        D=rng.uniform(0, 5, (50, 3)),
+        A=rng.uniform(0, 0.3, (50, 3)),
+    )
+    z0 = rng.normal(size=50) + 1j * rng.uniform(0, 10, 50)
+    a = newton_polish_flat(three, z0, compiled=False)
+    b = newton_polish_flat(three, z0)
+    np.testing.assert_array_equal(a.converged, b.converged)
+    np.testing.assert_allclose(b.root[a.converged], a.root[a.converged], atol=1e-10)

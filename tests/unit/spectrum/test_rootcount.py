@@ -76,10 +76,31 @@ def test_vectorized_root_count_equals_the_per_point_count(rng, monkeypatch):
         for sigma in (0.0, -1.5, 1.0):
             expected = _count_per_point(dde, sigma)
             np.testing.assert_array_equal(count_roots_right_of(dde, sigma), expected)
-    # blocks of a few samples give the same counts
+            np.testing.assert_array_equal(
+                count_roots_right_of(dde, sigma, compiled=False), expected
+            )
+    # blocks of a few samples (numpy path) give the same counts
     monkeypatch.setattr(ch, "COUNT_BLOCK", 1000)
     dde = batches[0]
     np.testing.assert_array_equal(
-        count_roots_right_of(dde, 0.0), _count_per_point(dde, 0.0)
+        count_roots_right_of(dde, 0.0, compiled=False), _count_per_point(dde, 0.0)
     )
     assert count_roots_right_of(dde[:0], 0.0).shape == (0,)
+
+
+def test_compiled_and_numpy_counts_agree_on_a_large_random_batch(rng):
+    """The kernel walks the same samples with the same rules as the numpy blocks:
+    the same count everywhere, over the paper's gain ranges, both delays short and
+    long, on lines left and right of the roots (many refinements, some -1)."""
+    n = 4000
+    kpe, kde = rng.uniform(0, 4000, n), rng.uniform(-200, 900, n)
+    for tau_b, tau_e in ((0.2, 0.02), (0.05, 0.3)):
+        dde = assisted_model(
+            rng.uniform(0, 4, n), rng.uniform(0, 2, n), tau_b, kpe, kde, tau_e
+        )
+        for sigma in (0.0, -2.0, 0.7):
+            sh = dde.shifted(np.full(n, sigma))
+            a = count_roots_right_of(sh)
+            b = count_roots_right_of(sh, compiled=False)
+            np.testing.assert_array_equal(a, b)
+            assert np.unique(a).size > 1 or sigma > 0
