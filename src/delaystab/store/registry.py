@@ -165,6 +165,19 @@ VARIABLES = MappingProxyType(
         ),
         "unbounded": Variable("stable set non-empty for every scanned tau_e (1)", "1"),
         "intervals": Variable("stabilizable tau_e intervals 'start-end;...'", "s"),
+        "tau_e_max_certified": Variable(
+            "tau_e* and its intervals proven by stable witnesses and empty stable "
+            "sets (1), or decided by probes (0)",
+            "1",
+        ),
+        "witness_Kpe": Variable(
+            "exoskeleton proportional gain proven stable nearest to tau_e*",
+            "N m rad-1",
+        ),
+        "witness_Kde": Variable(
+            "exoskeleton derivative gain proven stable nearest to tau_e*",
+            "N m s rad-1",
+        ),
         # exoskeleton design (issue 11): the optimum of each combination
         "Kpe_opt": Variable(
             "exoskeleton proportional gain of smallest spectral abscissa",

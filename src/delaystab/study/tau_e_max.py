@@ -30,11 +30,17 @@ def tau_e_max_dataset(
 
     ``tau_e_max`` is NaN (and ``unbounded`` 1) where the first-quadrant stable set
     is non-empty on the whole scanned range; ``intervals`` is ``"start-end;..."``.
-    ``log``, if given, is called with each τ_b's result.
+    ``certified`` is 1 where every interval is covered by gain points proven
+    stable and every end by an empty stable set
+    (:attr:`~delaystab.geometry.tau_e_max.TauEMaxResult.certified`);
+    ``witness_Kpe``, ``witness_Kde`` are the gains proven stable nearest to τ_e*
+    (NaN: none). ``log``, if given, is called with each τ_b's result.
     """
     tbs = np.asarray(tau_b, float)
     star = np.full(tbs.size, np.nan)
     unbounded = np.zeros(tbs.size, dtype=np.int8)
+    certified = np.zeros(tbs.size, dtype=np.int8)
+    witness = np.full((tbs.size, 2), np.nan)
     intervals = []
     for i, tb in enumerate(tbs):
         r = tau_e_max(
@@ -44,6 +50,9 @@ def tau_e_max_dataset(
             unbounded[i] = 1
         else:
             star[i] = r.tau_e_max
+        certified[i] = int(r.certified)
+        if r.witness is not None:
+            witness[i] = r.witness
         intervals.append(";".join(f"{a:.6f}-{b:.6f}" for a, b in r.intervals))
         if log is not None:
             log(float(tb), r)
@@ -51,6 +60,9 @@ def tau_e_max_dataset(
         {
             "tau_e_max": ("tau_b", star, attrs("tau_e_max")),
             "unbounded": ("tau_b", unbounded, attrs("unbounded")),
+            "certified": ("tau_b", certified, attrs("tau_e_max_certified")),
+            "witness_Kpe": ("tau_b", witness[:, 0], attrs("witness_Kpe")),
+            "witness_Kde": ("tau_b", witness[:, 1], attrs("witness_Kde")),
             "intervals": (
                 "tau_b",
                 np.array(intervals, dtype=object),
@@ -76,6 +88,7 @@ TAU_E_MAX_HEADER = (
     "tau_e_max_s",
     "unbounded",
     "intervals_s",
+    "certified",
 )
 
 
@@ -93,6 +106,7 @@ def tau_e_max_rows(ds: xr.Dataset) -> list[list[Any]]:
                 "" if np.isnan(t) else repr(t),
                 int(ds.unbounded[i]),
                 str(ds.intervals.values[i]),
+                int(ds.certified[i]) if "certified" in ds else "",
             ]
         )
     return rows

@@ -283,11 +283,13 @@ def run_tau_e_max(params: Mapping[str, Any], out) -> None:
 
     def report(tb: float, r) -> None:
         log.info(
-            "%s tau_b=%.5f: tau_e*=%s intervals=%s",
+            "%s tau_b=%.5f: tau_e*=%s intervals=%s %s, witness %s",
             spec.gains,
             tb,
             r.tau_e_max,
             r.intervals,
+            "certified" if r.certified else "NOT certified (decided by probes)",
+            r.witness,
         )
 
     ds = tau_e_max_dataset(

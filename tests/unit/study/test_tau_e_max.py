@@ -5,7 +5,8 @@ from __future__ import annotations
 import numpy as np
 
 from delaystab.geometry.tau_e_max import tau_e_max
-from delaystab.model.models import BodyConstants
+from delaystab.model.models import BodyConstants, assisted_model
+from delaystab.spectrum.rootcount import count_roots_right_of
 from delaystab.study.tau_e_max import (
     TAU_E_MAX_HEADER,
     tau_e_max_dataset,
@@ -31,6 +32,14 @@ def test_dataset_and_rows_hold_the_package_result():
     (row,) = tau_e_max_rows(ds)
     assert len(row) == len(TAU_E_MAX_HEADER)
     assert row[0] == "P2" and float(row[4]) == ref.tau_e_max
+    # the certificate and the witness travel with the numbers: the witness gains
+    # are stable just below tau_e* (an independent root count says so)
+    assert int(ds.certified[0]) == 1 and row[-1] == 1
+    kpe, kde = float(ds.witness_Kpe[0]), float(ds.witness_Kde[0])
+    assert (kpe, kde) == ref.witness and kpe >= 0 and kde >= 0
+    below = assisted_model(3.5, 1.6, 0.2, kpe, kde, ref.tau_e_max - 1e-6)
+    assert count_roots_right_of(below) == 0
+    assert ds.witness_Kpe.attrs["units"] == "N m rad-1"
 
 
 def test_unbounded_rows_have_an_empty_tau_e_max():
