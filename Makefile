@@ -23,8 +23,10 @@ reproduce: $(STAMP)
 report: $(STAMP)
 	$(BIN)/snakemake --report results/report.html
 
+# the suite runs on $(JOBS) worker processes (pytest-xdist; it is CPU-bound: 7.5 min
+# on the 2-core machine, slow tests and three tiny workflow runs included)
 test: $(STAMP) lint
-	MPLBACKEND=Agg $(BIN)/python -m pytest
+	MPLBACKEND=Agg $(BIN)/python -m pytest -n $(JOBS) --dist worksteal
 
 test-fast: $(STAMP)
 	MPLBACKEND=Agg $(BIN)/python -m pytest -m "not slow"
