@@ -139,7 +139,8 @@ def fig7(areas: str) -> Figure:
 
 
 def tau_e_max(table: str) -> Figure:
-    """τ_e* against τ_b, one curve per gain set; ▲ where it is unbounded."""
+    """τ_e* against τ_b, one curve per gain set; ▲ where it is unbounded; hollow
+    markers where the answer was decided by probes, not proven (``certified`` 0)."""
     by: dict[str, list[dict[str, str]]] = {}
     for r in read_csv(table):
         by.setdefault(r["gains"], []).append(r)
@@ -149,13 +150,18 @@ def tau_e_max(table: str) -> Figure:
         ts = np.array(
             [float(r["tau_e_max_s"]) if r["tau_e_max_s"] else np.nan for r in rs]
         )
-        series.append((name, tb, ts, np.array([r["unbounded"] == "1" for r in rs])))
-    finite = [float(np.nanmax(ts)) for _, _, ts, _ in series if np.isfinite(ts).any()]
+        unb = np.array([r["unbounded"] == "1" for r in rs])
+        # tables written before the column existed count as certified
+        probed = np.array([r.get("certified", "1") == "0" for r in rs])
+        series.append((name, tb, ts, unb, probed))
+    finite = [float(np.nanmax(s[2])) for s in series if np.isfinite(s[2]).any()]
     top = max(finite) if finite else 0.5
     band = 0.06 * top  # one row of markers per gain set above the curves
     fig, ax = plt.subplots(figsize=(6.5, 4.8), layout="constrained")
-    for k, (name, tb, ts, unb) in enumerate(series):
+    for k, (name, tb, ts, unb, probed) in enumerate(series):
         ax.plot(tb, ts, "o-", color=f"C{k}", label=name)
+        if probed.any():
+            ax.plot(tb[probed], ts[probed], "o", mfc="white", mec=f"C{k}", ms=7)
         if unb.any():
             ax.plot(
                 tb[unb],
@@ -172,7 +178,8 @@ def tau_e_max(table: str) -> Figure:
         r"$\tau_e^*$: first-quadrant stable set non-empty for all "
         r"$\tau_e \leq \tau_e^*$"
         "\n"
-        r"(▲ above the line: stabilizable for every $\tau_e$ in (0, 1] s)",
+        r"(▲ above the line: stabilizable for every $\tau_e$ in (0, 1] s;"
+        "\nhollow: decided by probes, not proven)",
         fontsize=10,
     )
     ax.grid(True, alpha=0.3)

@@ -124,15 +124,19 @@ def test_fig7_and_tau_e_max_from_their_tables(small_results, tmp_path):
         table,
         TAU_E_MAX_HEADER,
         [
-            ["P2", 3.5, 1.6, 0.15, "0.08", 0, "0-0.08"],
-            ["P2", 3.5, 1.6, 0.2, "0.07186", 0, "0-0.07186"],
-            ["P0", 2.13, 0.69, 0.2, "", 1, "0-1"],
+            ["P2", 3.5, 1.6, 0.15, "0.08", 0, "0-0.08", 0],
+            ["P2", 3.5, 1.6, 0.2, "0.07186", 0, "0-0.07186", 1],
+            ["P0", 2.13, 0.69, 0.2, "", 1, "0-1", 1],
         ],
     )
     fig = studies.tau_e_max(str(table))
     ax = fig.axes[0]
     assert ax.get_ylabel() == label("tau_e_max")
     assert [t.get_text() for t in ax.get_legend().get_texts()] == ["P2", "P0"]
+    # the one answer decided by probes is drawn hollow, and the title says so
+    hollow = [ln for ln in ax.get_lines() if ln.get_markerfacecolor() == "white"]
+    assert len(hollow) == 1 and list(hollow[0].get_xdata()) == [0.15]
+    assert "not proven" in ax.get_title()
 
 
 def test_draw_figure_saves_every_format_and_refuses_unknown_names(
