@@ -91,6 +91,18 @@ def _quadrant_nonempty(
     return True, (float(inner.x), float(inner.y))
 
 
+def _checked(tau_range, tol: float, scan_points: int) -> tuple[float, float]:
+    """The arguments both τ_e* algorithms share, checked; the range's ends."""
+    lo, hi = (float(t) for t in tau_range)
+    if not (np.isfinite(lo) and np.isfinite(hi) and 0 < lo < hi):
+        raise ValueError(f"tau_range must satisfy 0 < start < end, got {tau_range}")
+    if not (np.isfinite(tol) and tol > 0):
+        raise ValueError(f"tol must be positive, got {tol!r}")
+    if scan_points < 2:
+        raise ValueError(f"scan_points must be >= 2, got {scan_points}")
+    return lo, hi
+
+
 def tau_e_max_scan(
     Kpb_bar: float,
     Kdb_bar: float,
@@ -146,13 +158,7 @@ def tau_e_max_scan(
     corresponding first-quadrant gains are stabilizing. The scan checks the rest
     from ``tau_range[0]`` on.
     """
-    lo, hi = (float(t) for t in tau_range)
-    if not (np.isfinite(lo) and np.isfinite(hi) and 0 < lo < hi):
-        raise ValueError(f"tau_range must satisfy 0 < start < end, got {tau_range}")
-    if not (np.isfinite(tol) and tol > 0):
-        raise ValueError(f"tol must be positive, got {tol!r}")
-    if scan_points < 2:
-        raise ValueError(f"scan_points must be >= 2, got {scan_points}")
+    lo, hi = _checked(tau_range, tol, scan_points)
 
     probe = _Probe(Kpb_bar, Kdb_bar, tau_b, constants, rtol, tol)
     taus = np.linspace(lo, hi, int(scan_points))
@@ -288,13 +294,7 @@ def tau_e_max(
         As :func:`tau_e_max_scan` (the scanning reference), with the witnesses
         and whether every stretch was proven (``certified``).
     """
-    lo, hi = (float(t) for t in tau_range)
-    if not (np.isfinite(lo) and np.isfinite(hi) and 0 < lo < hi):
-        raise ValueError(f"tau_range must satisfy 0 < start < end, got {tau_range}")
-    if not (np.isfinite(tol) and tol > 0):
-        raise ValueError(f"tol must be positive, got {tol!r}")
-    if scan_points < 2:
-        raise ValueError(f"scan_points must be >= 2, got {scan_points}")
+    lo, hi = _checked(tau_range, tol, scan_points)
     grid = np.linspace(lo, hi, int(scan_points))
     walk = Walk(Kpb_bar, Kdb_bar, tau_b, constants, rtol, (lo, hi), tol, grid)
     start = walk.start()

@@ -28,6 +28,7 @@ __all__ = [
     "characteristic",
     "characteristic_derivative",
     "deflated_newton",
+    "kernel_arrays",
     "newton_polish",
     "newton_polish_flat",
     "term_scale",
@@ -204,6 +205,25 @@ def newton_polish(
     return PolishResult(lam, res, converged, iterations)
 
 
+def kernel_arrays(dde: LinearDDE) -> tuple[np.ndarray, ...]:
+    """``(c0, c1, P, D, A, delays)`` of a batch as the compiled kernels of
+    :mod:`~delaystab.spectrum.deltakernels` take them: contiguous float arrays,
+    the batch flattened to its first axis."""
+    m = dde.size
+
+    def arr(a, *shape):
+        return np.ascontiguousarray(a, dtype=float).reshape(m, *shape)
+
+    return (
+        arr(dde.c0),
+        arr(dde.c1),
+        arr(dde.P, -1),
+        arr(dde.D, -1),
+        arr(dde.A, -1),
+        np.ascontiguousarray(dde.delays, dtype=float),
+    )
+
+
 def newton_polish_flat(
     dde: LinearDDE,
     lam0,
@@ -230,18 +250,8 @@ def newton_polish_flat(
             f"{lam.shape}"
         )
     if compiled:
-        m = lam.size
-
-        def arr(a, *shape):
-            return np.ascontiguousarray(a, dtype=float).reshape(m, *shape)
-
         root, res, conv, its = newton_flat(
-            arr(dde.c0),
-            arr(dde.c1),
-            arr(dde.P, -1),
-            arr(dde.D, -1),
-            arr(dde.A, -1),
-            np.ascontiguousarray(dde.delays, dtype=float),
+            *kernel_arrays(dde),
             lam,
             float(tol),
             int(maxiter),

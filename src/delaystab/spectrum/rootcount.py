@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..model.dde import LinearDDE
-from .characteristic import Coeffs, characteristic, term_scale
+from .characteristic import Coeffs, characteristic, kernel_arrays, term_scale
 from .deltakernels import phase_totals
 
 __all__ = ["MAX_COUNT_SAMPLES", "WorkLimitError", "count_roots_right_of"]
@@ -163,7 +163,7 @@ def _count_batch(
             f"({tmax:g} s) are too large together"
         )
     if compiled:
-        return _count_compiled(flat, sigma, R, nsamp, taus, max_refine)
+        return _count_compiled(flat, sigma, R, nsamp, max_refine)
     out = np.full(flat.size, -1, dtype=int)
     order = np.argsort(nsamp, kind="stable")
     start = 0
@@ -179,19 +179,11 @@ def _count_batch(
     return out
 
 
-def _count_compiled(flat, sigma, R, nsamp, taus, max_refine) -> np.ndarray:
-    def arr(a):
-        return np.ascontiguousarray(a, dtype=float)
-
+def _count_compiled(flat, sigma, R, nsamp, max_refine) -> np.ndarray:
     total, end = phase_totals(
-        arr(flat.c0).ravel(),
-        arr(flat.c1).ravel(),
-        arr(flat.P).reshape(flat.size, -1),
-        arr(flat.D).reshape(flat.size, -1),
-        arr(flat.A).reshape(flat.size, -1),
-        arr(taus),
+        *kernel_arrays(flat),
         float(sigma),
-        arr(R),
+        np.ascontiguousarray(R, dtype=float),
         np.ascontiguousarray(nsamp, dtype=np.int64),
         int(max_refine),
     )
