@@ -123,15 +123,22 @@ def _routh(d, work):
 
 
 @numba.njit(**_JIT)
+def _root_scale(c):
+    """The geometric mean of the roots' moduli, |c_0 / c_n|^(1/n) (1 where it is
+    0, infinite or undefined)."""
+    n = c.shape[0] - 1
+    if c[0] == 0.0 or c[n] == 0.0:
+        return 1.0
+    s = abs(c[0] / c[n]) ** (1.0 / n)
+    return s if s > 0.0 and np.isfinite(s) else 1.0
+
+
+@numba.njit(**_JIT)
 def _scale_to_descending(f, d):
     """``d`` = descending coefficients of f(s mu), s the geometric mean of the
     roots' moduli, normalized to max 1 (the Routh array's conditioning)."""
     n = f.shape[0] - 1
-    s = 1.0
-    if f[0] != 0.0 and f[n] != 0.0:
-        s = abs(f[0] / f[n]) ** (1.0 / n)
-        if not (s > 0.0 and np.isfinite(s)):
-            s = 1.0
+    s = _root_scale(f)
     sk = 1.0
     m = 0.0
     for k in range(n + 1):  # power k
@@ -227,11 +234,7 @@ def poly_roots(c):
     then one Newton polish each on p. Complex arithmetic throughout (LAPACK zgeev).
     """
     n = c.shape[0] - 1
-    s = 1.0
-    if c[0] != 0.0:
-        s = abs(c[0] / c[n]) ** (1.0 / n)
-        if not (s > 0.0 and np.isfinite(s)):
-            s = 1.0
+    s = _root_scale(c)
     M = np.zeros((n, n), np.complex128)
     sk = 1.0
     for k in range(n):  # monic scaled coefficients: c_k s^k / (c_n s^n)
