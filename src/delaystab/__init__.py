@@ -14,19 +14,26 @@ registry, files); :mod:`~delaystab.spectrum` (Galerkin, exact roots, root counts
 import upper ones.
 """
 
+from typing import Any
+
 from . import _legacy
 from ._version import __version__
-from .model import (
-    BodyConstants,
-    LinearDDE,
-    PendulumParameters,
-    assisted_model,
-    pendulum_pda,
-    reflex_model,
-)
-from .spectrum import RightmostResult, galerkin_eigenvalues, rightmost
 
 _legacy.install()
+
+#: Top-level name -> the subpackage that holds it; imported on first use, so that
+#: ``import delaystab.figures`` (or a figure job) does not load the numerics.
+_EXPORTS = {
+    "BodyConstants": "model",
+    "LinearDDE": "model",
+    "PendulumParameters": "model",
+    "assisted_model": "model",
+    "pendulum_pda": "model",
+    "reflex_model": "model",
+    "RightmostResult": "spectrum",
+    "galerkin_eigenvalues": "spectrum",
+    "rightmost": "spectrum",
+}
 
 __all__ = [
     "BodyConstants",
@@ -40,3 +47,15 @@ __all__ = [
     "reflex_model",
     "rightmost",
 ]
+
+
+def __getattr__(name: str) -> Any:
+    if name in _EXPORTS:
+        import importlib
+
+        return getattr(importlib.import_module(f".{_EXPORTS[name]}", __name__), name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted({*globals(), *_EXPORTS})

@@ -5,20 +5,18 @@ from __future__ import annotations
 
 import argparse
 
-from ..bench import (
-    benchmark_area,
-    benchmark_chart,
-    benchmark_design,
-    benchmark_simulation,
-    benchmark_tau_e_max,
-)
 from ..workflow.schema import default
 from .args import add_json, add_modes, emit, grids, integer, positive_in
 
 __all__ = ["register"]
 
+# The benchmarks import every engine; each command imports them when it runs, so
+# that the other commands of the CLI start without them.
+
 
 def _bench(args: argparse.Namespace) -> int:
+    from ..bench import benchmark_chart, benchmark_tau_e_max
+
     out = benchmark_chart(
         n=args.grid,
         modes=args.modes,
@@ -34,12 +32,16 @@ def _bench(args: argparse.Namespace) -> int:
 
 
 def _bench_area(args: argparse.Namespace) -> int:
+    from ..bench import benchmark_area
+
     out = benchmark_area(grids=tuple(args.grids), modes=args.modes)
     emit(args, out, "\n".join(f"{k:>32}: {v}" for k, v in out.items()))
     return 0
 
 
 def _bench_sim(args: argparse.Namespace) -> int:
+    from ..bench import benchmark_simulation
+
     out = benchmark_simulation(
         trajectories=args.trajectories,
         t_end=args.t_end,
@@ -91,6 +93,8 @@ def _register_bench_sim(sub) -> None:
 
 
 def _bench_design(args: argparse.Namespace) -> int:
+    from ..bench import benchmark_design
+
     d = {k: default(f"design.{k}") for k in ("grid", "rounds", "starts")}
     out = benchmark_design(
         modes=args.modes,

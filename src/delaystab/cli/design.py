@@ -4,8 +4,6 @@ from __future__ import annotations
 
 import argparse
 
-from ..design.margins import margins
-from ..design.optimum import optimal_gains
 from ..workflow.schema import default
 from .args import (
     add_exo_delay,
@@ -21,8 +19,13 @@ from .args import (
 
 __all__ = ["register"]
 
+# the design engines (scipy.optimize among them) are imported by the commands that
+# run them, so that the other commands of the CLI start without them
+
 
 def _design(args: argparse.Namespace) -> int:
+    from ..design.optimum import optimal_gains
+
     o = optimal_gains(
         args.kpb,
         args.kdb,
@@ -66,6 +69,8 @@ def _interval(name: str, lo, hi, unit: str, low_end: str, high_end: str) -> str:
 
 
 def _margins(args: argparse.Namespace) -> int:
+    from ..design.margins import margins
+
     m = margins(
         args.kpb,
         args.kdb,

@@ -13,9 +13,10 @@ import threading
 import time
 from collections.abc import Iterator, Sequence
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-import xarray as xr
+if TYPE_CHECKING:  # only a type here: writing CSV or HDF5 needs no xarray
+    import xarray as xr
 
 __all__ = [
     "atomic_path",

@@ -14,8 +14,6 @@ the file layer (:mod:`delaystab.store`); draws nothing and knows no workflow.
 
 import warnings
 
-from ..store import readers as _readers
-
 __all__: list[str] = []
 
 _MOVED = {"open_margin_map", "open_boundary"}
@@ -30,5 +28,7 @@ def __getattr__(name: str):
             DeprecationWarning,
             stacklevel=2,
         )
-        return getattr(_readers, name)
+        from ..store import readers
+
+        return getattr(readers, name)
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -32,7 +32,7 @@ from ..model.models import BodyConstants, assisted_model
 from ..spectrum.rightmost import missed_roots, rightmost
 from ..store.chunks import ARRAYS, DESIGN, SCALARS
 from ..store.provenance import provenance_attrs
-from .design import DesignSettings, combination_design
+from .design_point import DesignSettings, combination_design
 
 __all__ = [
     "ComboResult",

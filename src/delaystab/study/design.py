@@ -12,104 +12,34 @@ chunk files into ``results/design.nc`` and :func:`design_rows` gives the rows of
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import xarray as xr
 
-from ..design.margins import margins
-from ..design.optimum import optimal_gains
-from ..model.models import BodyConstants
 from ..store.chunks import DESIGN, read_chunk
 from ..store.provenance import provenance_attrs
 from ..store.registry import attrs
+from .settings import DesignSettings
 
 __all__ = [
     "DESIGN_HEADER",
     "DesignSettings",
-    "combination_design",
+    "combination_design",  # noqa: F822 (loaded on first use, see __getattr__)
     "design_dataset",
     "design_rows",
 ]
 
 
-@dataclass(frozen=True)
-class DesignSettings:
-    """The configured knobs of the design (config section ``design``)."""
+def __getattr__(name: str) -> Any:
+    # the per-combination design lives in .design_point (it imports the numerics,
+    # which aggregating the chunk files does not need); re-exported here
+    if name == "combination_design":
+        from .design_point import combination_design
 
-    enabled: bool
-    starts: int
-    rounds: int
-    tau_max: float
-    gain_max: float
-
-
-def _nan(v: float | None) -> float:
-    return float("nan") if v is None else float(v)
-
-
-def combination_design(
-    Kpb_bar: float,
-    Kdb_bar: float,
-    tau_b: float,
-    tau_e: float,
-    margin_map: tuple[np.ndarray, np.ndarray, np.ndarray],
-    *,
-    settings: DesignSettings,
-    constants: BodyConstants,
-    modes: int,
-) -> dict[str, Any]:
-    """The :data:`~delaystab.store.chunks.DESIGN` fields of one combination.
-
-    ``margin_map`` is the area map's (K_pe axis, K_de axis, verified α); points
-    outside the first quadrant are ignored. Margins are NaN where the optimum is
-    not stable (no stabilizing first-quadrant gains).
-    """
-    kpe, kde, alpha = margin_map
-    inside = (np.asarray(kpe)[:, None] >= 0) & (np.asarray(kde)[None, :] >= 0)
-    o = optimal_gains(
-        Kpb_bar,
-        Kdb_bar,
-        tau_b,
-        tau_e,
-        window="first-quadrant",
-        constants=constants,
-        modes=modes,
-        grid=len(kpe),
-        rounds=settings.rounds,
-        starts=settings.starts,
-        start_map=(kpe, kde, np.where(inside, alpha, np.inf)),
-    )
-    out: dict[str, Any] = {
-        "Kpe_opt": o.Kpe,
-        "Kde_opt": o.Kde,
-        "alpha_opt": o.spectral_abscissa,
-        "kind": o.kind,
-        "verified": np.int8(o.verified),
-        "verified_margin": _nan(o.verification.margin),
-        "equations_residual": o.equations_residual,
-    }
-    names = ("tau_e", "tau_b", "gain")
-    ends = {f"{n}_{e}": float("nan") for n in names for e in ("lower", "upper")}
-    if o.stable:
-        m = margins(
-            Kpb_bar,
-            Kdb_bar,
-            tau_b,
-            tau_e,
-            o.Kpe,
-            o.Kde,
-            tau_max=settings.tau_max,
-            gain_max=settings.gain_max,
-            constants=constants,
-        )
-        for n in names:
-            iv = getattr(m, n)
-            ends[f"{n}_lower"], ends[f"{n}_upper"] = _nan(iv.lower), _nan(iv.upper)
-    out.update(ends)
-    return out
+        return combination_design
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 _DIMS = ("gains", "tau_b", "tau_e")

@@ -17,8 +17,8 @@ from typing import Any
 from ..model.models import BodyConstants
 from ..model.paper import REFLEX_POINTS
 from ..store import layout
-from ..study.design import DesignSettings
 from ..study.health import HealthTolerances
+from ..study.settings import DesignSettings
 from .config import axis_values, chunk_combinations
 from .plan_nonlinear import NonlinearSpecs
 from .specs import (

@@ -17,8 +17,8 @@ from dataclasses import dataclass
 from typing import Any, TypeVar
 
 from ..model.models import BodyConstants
-from ..study.design import DesignSettings
 from ..study.health import HealthTolerances
+from ..study.settings import DesignSettings
 
 __all__ = [
     "AggregateSpec",

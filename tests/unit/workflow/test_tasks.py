@@ -111,3 +111,39 @@ def test_figures_from_the_written_files(plan, results, tmp_path):
     )
     assert (tmp_path / "6.png").exists()
     assert not np.any([p.name.endswith(".tmp") for p in tmp_path.iterdir()])
+
+
+def test_every_task_is_exported_and_loads_from_its_module():
+    for name, module in tasks.MODULES.items():
+        func = getattr(tasks, name)
+        assert func.__module__ == f"delaystab.workflow.tasks.{module}", name
+    assert set(tasks.__all__) == set(tasks.MODULES)
+    with pytest.raises(AttributeError, match="run_nothing"):
+        tasks.run_nothing  # noqa: B018
+
+
+@pytest.mark.parametrize(
+    ("task", "absent"),
+    [
+        # an area-map job writes HDF5 and draws nothing
+        ("run_area_map_chunk", ("matplotlib", "xarray", "pandas")),
+        # a chart or tau_e* job needs no design engine and draws nothing
+        ("run_chart", ("matplotlib", "scipy.optimize", "delaystab.design")),
+        ("run_tau_e_max", ("matplotlib", "scipy.optimize", "delaystab.design")),
+        # a figure job reads files: no numerics, no geometry engine
+        ("run_figure", ("numba", "shapely", "delaystab.spectrum")),
+    ],
+)
+def test_a_job_imports_only_what_its_rule_needs(task, absent):
+    import subprocess
+    import sys
+
+    code = (
+        "import sys\n"
+        f"from delaystab.workflow.tasks import {task}\n"
+        f"print(' '.join(m for m in {absent!r} if m in sys.modules))\n"
+    )
+    out = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, check=True
+    )
+    assert out.stdout.strip() == "", f"{task} imports {out.stdout.strip()}"
