@@ -56,7 +56,7 @@ def fig6(
         for col, te in enumerate(tau_e):
             ax = axes[row, col]
             path, i = locate(chunks, tb, te, where=f"gains={gains!r}")
-            area = float(read_chunk(path)["area"][i])
+            area = float(read_chunk(path, fields=("area",))["area"][i])
             outline = read_polyline(path, i, "outline")
             if len(outline):
                 ax.add_patch(

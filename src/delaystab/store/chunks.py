@@ -13,7 +13,7 @@ files of before, dataset for dataset).
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Collection, Mapping, Sequence
 from typing import Any
 
 import h5py
@@ -120,8 +120,11 @@ def write_chunk(
         f.attrs[COMPLETE] = True  # last: a file without it is not finished
 
 
-def read_chunk(path) -> dict[str, Any]:
+def read_chunk(path, fields: Collection[str] | None = None) -> dict[str, Any]:
     """A chunk file as a dict of arrays, the polyline lists, and ``attrs``.
+
+    ``fields``, if given, names the datasets and polyline groups to read (the
+    others, such as the margin maps, are not read); ``attrs`` is always there.
 
     Raises
     ------
@@ -135,14 +138,24 @@ def read_chunk(path) -> dict[str, Any]:
             f"{path}: damaged chunk file: {why}; delete it and run snakemake again "
             "to rebuild it (the workflow also sets damaged files aside by itself)"
         )
+    wanted = None if fields is None else set(fields)
+    unknown = sorted((wanted or set()) - {*SCALARS, *ARRAYS, *DESIGN, *POLYLINES})
+    if unknown:
+        raise ValueError(f"read_chunk: no such chunk field(s): {', '.join(unknown)}")
+
+    def want(name: str) -> bool:
+        return wanted is None or name in wanted
+
     with h5py.File(path, "r") as f:
-        out: dict[str, Any] = {name: f[name][()] for name in (*SCALARS, *ARRAYS)}
+        out: dict[str, Any] = {
+            name: f[name][()] for name in (*SCALARS, *ARRAYS) if want(name)
+        }
         for name in DESIGN:
-            if name in f:
+            if name in f and want(name):
                 data = f[name]
                 out[name] = data.asstr()[()] if name == "kind" else data[()]
         for group in POLYLINES:
-            if group in f:
+            if group in f and want(group):
                 out[group] = [f[group][k][()] for k in sorted(f[group])]
         out["attrs"] = dict(f.attrs)
     return out

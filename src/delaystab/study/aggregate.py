@@ -153,7 +153,7 @@ def _collect(chunk_files, names, tau_b, tau_e):
     filled = np.zeros(shape, dtype=bool)
     for g, name in enumerate(names):
         for path in chunk_files[name]:
-            data = read_chunk(path)
+            data = read_chunk(path, fields=("tau_b", "tau_e", "empty", *_FIELDS))
             ib = _index_of(tau_b, data["tau_b"], path, "tau_b")
             ie = _index_of(tau_e, data["tau_e"], path, "tau_e")
             for key, arr in fields.items():

@@ -64,7 +64,7 @@ def design_dataset(
     filled = np.zeros(shape, bool)
     for g, name in enumerate(names):
         for path in chunk_files[name]:
-            chunk = read_chunk(path)
+            chunk = read_chunk(path, fields=("tau_b", "tau_e", *DESIGN))
             if not all(k in chunk for k in DESIGN):
                 raise ValueError(f"{path} holds no design fields (design disabled?)")
             ib = np.array([int(np.argmin(np.abs(tb - v))) for v in chunk["tau_b"]])
@@ -134,16 +134,17 @@ def design_rows(ds: xr.Dataset) -> list[list[Any]]:
     """One row per (gains, τ_b, τ_e) (:data:`DESIGN_HEADER`); empty cells: NaN
     (for margins: stable over the whole searched range, or no stable optimum)."""
     rows = []
+    values = {k: ds[k].values for k in DESIGN if k != "kind"}
+    kpb, kdb = ds.Kpb.values, ds.Kdb.values
     for g, name in enumerate(ds.gains.values):
         for i, tb in enumerate(ds.tau_b.values):
             for j, te in enumerate(ds.tau_e.values):
-                at = {"gains": g, "tau_b": i, "tau_e": j}
-                v = {k: float(ds[k][at]) for k in DESIGN if k not in ("kind",)}
+                v = {k: float(a[g, i, j]) for k, a in values.items()}
                 rows.append(
                     [
                         name,
-                        float(ds.Kpb[g]),
-                        float(ds.Kdb[g]),
+                        float(kpb[g]),
+                        float(kdb[g]),
                         float(tb),
                         float(te),
                         repr(v["Kpe_opt"]),

@@ -82,3 +82,18 @@ def test_design_fields_are_added_and_read_back(tmp_path):
     back = read_chunk(new)
     assert list(back["kind"]) == ["triple real root", "real root + complex pair"]
     assert "kind" not in read_chunk(old)
+
+
+def test_reading_some_fields_reads_only_those(tmp_path):
+    lines = {"boundary": [np.zeros((2, 2))] * 2, "outline": [np.zeros((2, 2))] * 2}
+    path = tmp_path / "c.h5"
+    write_chunk(path, _design_fields(with_design=True), lines, {"gains": "P0"})
+    whole = read_chunk(path)
+    some = read_chunk(path, fields=("tau_e", "kind", "outline"))
+    assert set(some) == {"tau_e", "kind", "outline", "attrs"}
+    np.testing.assert_array_equal(some["tau_e"], whole["tau_e"])
+    assert list(some["kind"]) == list(whole["kind"])
+    assert len(some["outline"]) == 2
+    assert some["attrs"] == whole["attrs"]
+    with pytest.raises(ValueError, match="no such chunk field.*bogus"):
+        read_chunk(path, fields=("area", "bogus"))
