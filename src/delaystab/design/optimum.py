@@ -39,7 +39,7 @@ from .structure import ExoPlane, exo_plane
 from .valley import follow_real_pair, follow_valley
 from .verify import certify, verified_abscissa
 
-__all__ = ["optimal_gains", "pattern_search"]
+__all__ = ["optimal_gains", "pattern_search", "pattern_searches"]
 
 
 def pattern_search(f, x0, f0, step, lower, upper, *, points: int, rounds: int):
@@ -51,23 +51,64 @@ def pattern_search(f, x0, f0, step, lower, upper, *, points: int, rounds: int):
     better). Derivative-free, so kinks of α do not stall it the way they stall a
     gradient method. Returns the best point and value.
     """
-    x, fx = np.asarray(x0, float), float(f0)
-    h = np.asarray(step, float)
+    xs, fs = pattern_searches(
+        f, [x0], [f0], step, lower, upper, points=points, rounds=rounds
+    )
+    return xs[0], fs[0]
+
+
+def pattern_searches(f, x0s, f0s, step, lower, upper, *, points: int, rounds: int):
+    """:func:`pattern_search` from several starts at once, in lockstep.
+
+    Every search follows its own rule as if run alone; each round evaluates the
+    stencils of all searches not yet converged in one call of ``f`` (one batch
+    for the engine). ``step`` is (2,) or one row per start; a start whose step
+    is 0 in one coordinate searches along the line of the other (a stencil of
+    ``points`` points: a search along an edge of the window). Returns the best
+    points (n, 2) and values (n,).
+    """
+    x = np.array(x0s, float).reshape(-1, 2)
+    fx = np.array(f0s, float).reshape(-1)
+    h = np.broadcast_to(np.asarray(step, float), x.shape).copy()
     offs = np.linspace(-1.0, 1.0, points)
+    grid_u, grid_v = (a.ravel() for a in np.meshgrid(offs, offs, indexing="ij"))
+    active = np.ones(x.shape[0], bool)
     for _ in range(rounds):
-        X = np.clip(x[0] + offs[:, None] * h[0] + 0 * offs, lower[0], upper[0])
-        Y = np.clip(x[1] + 0 * offs[:, None] + offs * h[1], lower[1], upper[1])
-        vals = f(X.ravel(), Y.ravel())
-        i = int(np.argmin(vals))
-        border = i // points in (0, points - 1) or i % points in (0, points - 1)
-        if vals[i] < fx:
-            x, fx = np.array([X.flat[i], Y.flat[i]]), float(vals[i])
-            if not border:
-                h = h / 3.0
-        else:
-            h = h / 3.0
-        if np.all(h <= 1e-7 * (1.0 + np.abs(x))):
+        idx = np.flatnonzero(active)
+        if idx.size == 0:
             break
+        stencils = []
+        for s in idx:
+            if h[s, 1] == 0.0:
+                du, dv = offs, np.zeros(points)
+            elif h[s, 0] == 0.0:
+                du, dv = np.zeros(points), offs
+            else:
+                du, dv = grid_u, grid_v
+            X = np.clip(x[s, 0] + du * h[s, 0], lower[0], upper[0])
+            Y = np.clip(x[s, 1] + dv * h[s, 1], lower[1], upper[1])
+            line = du.size == points
+            stencils.append((X, Y, line))
+        us, vs = (np.concatenate([t[k] for t in stencils]) for k in (0, 1))
+        vals = np.asarray(f(us, vs))
+        at = 0
+        for s, (X, Y, line) in zip(idx, stencils, strict=True):
+            v = vals[at : at + X.size]
+            at += X.size
+            i = int(np.argmin(v))
+            if line:
+                border = i in (0, points - 1)
+            else:
+                border = i // points in (0, points - 1) or i % points in (0, points - 1)
+            if v[i] < fx[s]:
+                x[s] = X[i], Y[i]
+                fx[s] = v[i]
+                if not border:
+                    h[s] = h[s] / 3.0
+            else:
+                h[s] = h[s] / 3.0
+            if np.all(h[s] <= 1e-7 * (1.0 + np.abs(x[s]))):
+                active[s] = False
     return x, fx
 
 
@@ -117,18 +158,25 @@ def _searched(plane: ExoPlane, kpe, kde, alpha, window, modes, rounds, starts):
     def f(u, v):
         return verified_abscissa(plane.model(u, v), modes)
 
+    starts_ij = _local_minima(alpha, starts)
+    x0s = [(kpe[i], kde[j]) for i, j in starts_ij]
+    f0s = [alpha[i, j] for i, j in starts_ij]
+    steps = [step] * len(x0s)
+    if window == "first-quadrant":
+        # and along each edge from its best map point: an optimum on an edge
+        # (one gain 0) is often reached by no search through the interior
+        a = np.where(np.isfinite(alpha), alpha, np.inf)
+        for edge, k, d in ((a[:, 0], 1, (step[0], 0.0)), (a[0, :], 0, (0.0, step[1]))):
+            n = int(np.argmin(edge))
+            if kpe[0] == 0.0 and kde[0] == 0.0 and np.isfinite(edge[n]):
+                x0s.append((kpe[n], 0.0) if k == 1 else (0.0, kde[n]))
+                f0s.append(edge[n])
+                steps.append(np.array(d))
+    xs, fxs = pattern_searches(
+        f, x0s, f0s, np.array(steps), lower, upper, points=5, rounds=rounds
+    )
     out = []
-    for i, j in _local_minima(alpha, starts):
-        x, fx = pattern_search(
-            f,
-            (kpe[i], kde[j]),
-            alpha[i, j],
-            step,
-            lower,
-            upper,
-            points=5,
-            rounds=rounds,
-        )
+    for x, fx in zip(xs, fxs, strict=True):
         out.append(("search", float(x[0]), float(x[1]), float(fx), None))
         out += [
             ("exact", c.Kpe, c.Kde, c.sigma, c)
@@ -229,7 +277,11 @@ def optimal_gains(
     i, j = np.unravel_index(int(np.argmin(alpha)), alpha.shape)
     points = [("map", float(kpe[i]), float(kde[j]), float(alpha[i, j]), None)]
     points += [("exact", c.Kpe, c.Kde, c.sigma, c) for c in exact]
-    points += _searched(plane, kpe, kde, alpha, window, modes, rounds, starts)
+    points += [
+        p
+        for p in _searched(plane, kpe, kde, alpha, window, modes, rounds, starts)
+        if p[4] is None or _in_window(p[4], window)  # exact solves may leave it
+    ]
     return _best(plane, points, window, modes)
 
 

@@ -168,26 +168,36 @@ def follow_real_pair(
     omega = max(z.imag for z in start.roots)
     d = 1e-6 * (1.0 + abs(start.sigma))
     limit = 1e3 * (1.0 + max(abs(start.Kpe), abs(start.Kde)))
-    pts = _trace(plane, start.sigma - d * 2.0 ** np.arange(steps), omega, limit)
+    sigmas = start.sigma - d * 2.0 ** np.arange(steps)
+    pts = _trace(plane, sigmas, omega, limit)
     st = _status(plane, pts, window, modes)
-    if np.all(st == 0):
+    good = (start.sigma, omega, start.Kpe, start.Kde)
+    # the end is bracketed between the last good tie and ``bad`` (a σ), where the
+    # tie is not the rightmost or leaves the window (``why`` 1-3) or where the
+    # continuation broke down (``why`` None: the tie changes there, e.g. the
+    # pair meets the real axis; it may also leave the window just before)
+    if np.any(st):
+        k = int(np.flatnonzero(st)[0])
+        good = pts[k - 1] if k else good
+        bad, why = pts[k][0], int(st[k])
+    elif len(pts) < steps:
+        good = pts[-1] if pts else good
+        bad, why = float(sigmas[len(pts)]), None
+    else:
         return None  # no end within the traced range
-    k = int(np.flatnonzero(st)[0])
-    good = pts[k - 1] if k else (start.sigma, omega, start.Kpe, start.Kde)
-    bad, why = pts[k], int(st[k])
     for _ in range(refinements):
-        sub = _trace(
-            plane, np.linspace(good[0], bad[0], points + 2)[1:-1], good[1], limit
-        )
+        grid = np.linspace(good[0], bad, points + 2)[1:-1]
+        sub = _trace(plane, grid, good[1], limit)
         ss = _status(plane, sub, window, modes)
-        if ss.size == 0 or ss[0] != 0:
-            bad = sub[0] if ss.size else bad
-            why = int(ss[0]) if ss.size else why
-            continue
         nz = np.flatnonzero(ss)
-        good = sub[(nz[0] if nz.size else len(sub)) - 1]
         if nz.size:
-            bad, why = sub[nz[0]], int(ss[nz[0]])
+            good = sub[nz[0] - 1] if nz[0] else good
+            bad, why = sub[nz[0]][0], int(ss[nz[0]])
+        elif len(sub) < grid.size:
+            good = sub[-1] if sub else good
+            bad = float(grid[len(sub)])
+        else:
+            good = sub[-1]
     sg, w, kpe, kde = good
     if why in (2, 3):  # the valley leaves the quadrant: the tie on that edge
         edge = ("Kpe",) if why == 2 else ("Kde",)
