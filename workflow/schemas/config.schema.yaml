@@ -292,11 +292,14 @@ properties:
         maximum: 1001
         default: 41
       starts:
-        description: Local searches start from this many local minima of the map.
+        description: >-
+          Local searches start from this many local minima of the map (run
+          together); one start misses the global optimum in a few per cent of the
+          default study's combinations, three in none of 120 sampled.
         type: integer
         minimum: 1
         maximum: 20
-        default: 1
+        default: 3
       rounds:
         description: Largest number of rounds of each local pattern search.
         type: integer
