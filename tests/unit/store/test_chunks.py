@@ -95,5 +95,5 @@ def test_reading_some_fields_reads_only_those(tmp_path):
     assert list(some["kind"]) == list(whole["kind"])
     assert len(some["outline"]) == 2
     assert some["attrs"] == whole["attrs"]
-    with pytest.raises(ValueError, match="no such chunk field.*bogus"):
+    with pytest.raises(ValueError, match=r"no such chunk field.*bogus"):
         read_chunk(path, fields=("area", "bogus"))
