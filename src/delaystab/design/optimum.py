@@ -162,15 +162,18 @@ def _searched(plane: ExoPlane, kpe, kde, alpha, window, modes, rounds, starts):
     x0s = [(kpe[i], kde[j]) for i, j in starts_ij]
     f0s = [alpha[i, j] for i, j in starts_ij]
     steps = [step] * len(x0s)
-    if window == "first-quadrant":
+    if window == "first-quadrant" and kpe[0] == 0.0 and kde[0] == 0.0:
         # and along each edge from its best map point: an optimum on an edge
         # (one gain 0) is often reached by no search through the interior
         a = np.where(np.isfinite(alpha), alpha, np.inf)
-        for edge, k, d in ((a[:, 0], 1, (step[0], 0.0)), (a[0, :], 0, (0.0, step[1]))):
-            n = int(np.argmin(edge))
-            if kpe[0] == 0.0 and kde[0] == 0.0 and np.isfinite(edge[n]):
-                x0s.append((kpe[n], 0.0) if k == 1 else (0.0, kde[n]))
-                f0s.append(edge[n])
+        n, m = int(np.argmin(a[:, 0])), int(np.argmin(a[0, :]))
+        for x0, f0, d in (
+            ((kpe[n], 0.0), a[n, 0], (step[0], 0.0)),  # K_de = 0, along K_pe
+            ((0.0, kde[m]), a[0, m], (0.0, step[1])),  # K_pe = 0, along K_de
+        ):
+            if np.isfinite(f0):
+                x0s.append(x0)
+                f0s.append(f0)
                 steps.append(np.array(d))
     xs, fxs = pattern_searches(
         f, x0s, f0s, np.array(steps), lower, upper, points=5, rounds=rounds
@@ -214,7 +217,10 @@ def _exact_near(plane: ExoPlane, x, fx, window, modes) -> list[Candidate]:
     return out
 
 
-def _in_window(c: Candidate, window: str) -> bool:
+def _usable(c: Candidate, window: str) -> bool:
+    """Finite gains inside the window."""
+    if not (np.isfinite(c.Kpe) and np.isfinite(c.Kde)):
+        return False
     return window == "plane" or (c.Kpe >= 0.0 and c.Kde >= 0.0)
 
 
@@ -269,19 +275,13 @@ def optimal_gains(
         start_map = _start_map(plane, region, window, grid, modes)
     kpe, kde, alpha = (np.asarray(a, float) for a in start_map)
     lo = float(np.nanmin(np.where(np.isfinite(alpha), alpha, np.nan))) - 5.0
-    exact = [
-        c
-        for c in (*triple_roots(plane, lo, 2.0), *edge_double_roots(plane, lo, 2.0))
-        if _in_window(c, window) and np.isfinite(c.Kpe) and np.isfinite(c.Kde)
-    ]
+    exact = (*triple_roots(plane, lo, 2.0), *edge_double_roots(plane, lo, 2.0))
     i, j = np.unravel_index(int(np.argmin(alpha)), alpha.shape)
     points = [("map", float(kpe[i]), float(kde[j]), float(alpha[i, j]), None)]
     points += [("exact", c.Kpe, c.Kde, c.sigma, c) for c in exact]
-    points += [
-        p
-        for p in _searched(plane, kpe, kde, alpha, window, modes, rounds, starts)
-        if p[4] is None or _in_window(p[4], window)  # exact solves may leave it
-    ]
+    points += _searched(plane, kpe, kde, alpha, window, modes, rounds, starts)
+    # exact solves may land outside the window (or fail to finite gains)
+    points = [p for p in points if p[4] is None or _usable(p[4], window)]
     return _best(plane, points, window, modes)
 
 
