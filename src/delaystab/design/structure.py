@@ -20,6 +20,7 @@ explicit: a double root at :math:`\\lambda` needs :math:`y = G'(\\lambda)`,
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 from math import comb
 
 import numpy as np
@@ -29,16 +30,30 @@ from ..geometry.axes import GainAxes
 from ..geometry.regions import exoskeleton_model
 from ..model.dde import LinearDDE
 from ..model.models import BodyConstants
+from ..spectrum.characteristic import kernel_arrays
+from .kernels import delta_derivatives
 
 __all__ = [
     "ExoPlane",
     "derivatives",
+    "derivatives_numpy",
     "exo_plane",
     "scan_roots",
 ]
 
 
 def derivatives(dde: LinearDDE, lam, order: int) -> np.ndarray:
+    """:math:`\\Delta^{(n)}(\\lambda)` for :math:`n = 0..` ``order`` (compiled:
+    :func:`.kernels.delta_derivatives`; same arguments and result as
+    :func:`derivatives_numpy`)."""
+    lam = np.asarray(lam, dtype=complex)
+    c0, c1, P, D, A, taus = kernel_arrays(dde)
+    flat = np.ascontiguousarray(lam.reshape(-1))
+    out = delta_derivatives(c0[0], c1[0], P[0], D[0], A[0], taus, flat, int(order))
+    return out.reshape((order + 1, *lam.shape))
+
+
+def derivatives_numpy(dde: LinearDDE, lam, order: int) -> np.ndarray:
     """:math:`\\Delta^{(n)}(\\lambda)` for :math:`n = 0..` ``order``.
 
     With :math:`q_k = P_k + D_k\\lambda + A_k\\lambda^2`,
@@ -100,6 +115,17 @@ class ExoPlane:
     rest: LinearDDE
     tau: float
 
+    @cached_property
+    def _rest_arrays(self) -> tuple:
+        c0, c1, P, D, A, taus = kernel_arrays(self.rest)
+        return float(c0[0]), float(c1[0]), P[0], D[0], A[0], taus
+
+    def _R(self, lam: np.ndarray, order: int) -> np.ndarray:
+        """:math:`R^{(n)}(\\lambda)`, n = 0..``order`` (compiled)."""
+        flat = np.ascontiguousarray(lam.reshape(-1))
+        out = delta_derivatives(*self._rest_arrays, flat, int(order))
+        return out.reshape((order + 1, *lam.shape))
+
     def model(self, Kpe, Kde) -> LinearDDE:
         """The equations at user gains (broadcast)."""
         x, y = self.axes.to_model(Kpe, Kde)
@@ -109,7 +135,7 @@ class ExoPlane:
         """:math:`G^{(n)}(\\lambda)`, :math:`n = 0..` ``order`` (shape
         ``(order + 1,) + lam.shape``)."""
         lam = np.asarray(lam, dtype=complex)
-        R = derivatives(self.rest, lam, order)
+        R = self._R(lam, order)
         e = np.exp(lam * self.tau)
         return np.array(
             [
@@ -124,7 +150,7 @@ class ExoPlane:
         e^{-\\lambda\tau}` (no :class:`LinearDDE` built: cheap inside solvers)."""
         x, y = (float(v) for v in self.axes.to_model(Kpe, Kde))
         lam = np.asarray(lam, dtype=complex)
-        R = derivatives(self.rest, lam, order)
+        R = self._R(lam, order)
         e = np.exp(-lam * self.tau)
         t = -self.tau
         exo = [

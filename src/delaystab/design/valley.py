@@ -13,7 +13,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..spectrum.characteristic import kernel_arrays
 from ..spectrum.rightmost import rightmost
+from .kernels import real_pair_trace
 from .multiple import ActiveSet, Candidate, active_set, refine
 from .structure import ExoPlane
 from .verify import verified_abscissa
@@ -51,16 +53,27 @@ def follow_valley(
             break
     if bad_sigma is None:
         return None
-    for _ in range(40):  # bisect its end in σ (the exact solve finishes it)
-        mid = 0.5 * (good.sigma + bad_sigma)
-        c = _at(plane, s, good, mid)
-        if _ok(plane, c, window, modes):
-            good = c
-        else:
-            bad_sigma = mid
-        if good.sigma - bad_sigma <= 1e-7 * (1 + abs(good.sigma)):
-            break
-    return _close(plane, good, window, modes)
+    # bisect its end in σ: first coarsely, as the exact solve of the square set
+    # found there finishes it; on to 1e-7 only where that solve fails
+    for rel in _END_TOLERANCES:
+        for _ in range(40):
+            if good.sigma - bad_sigma <= rel * (1 + abs(good.sigma)):
+                break
+            mid = 0.5 * (good.sigma + bad_sigma)
+            c = _at(plane, s, good, mid)
+            if _ok(plane, c, window, modes):
+                good = c
+            else:
+                bad_sigma = mid
+        end = _close(plane, good, window, modes)
+        if end is not good:
+            return end
+    return good
+
+
+#: The bracket of a valley's end is narrowed to these relative widths in turn,
+#: until the square active set there can be solved.
+_END_TOLERANCES = (1e-4, 1e-7)
 
 
 def _at(plane, s: ActiveSet, prev: Candidate, sigma: float) -> Candidate | None:
@@ -88,7 +101,7 @@ def _close(plane, end: Candidate, window: str, modes: int) -> Candidate | None:
     return end
 
 
-def _real_pair_point(plane: ExoPlane, sigma: float, omega: float):
+def real_pair_point(plane: ExoPlane, sigma: float, omega: float):
     r"""The tie of a real root σ and a pair σ ± iω, by Newton in ω from ``omega``.
 
     Both roots on the line :math:`x + y\lambda = G(\lambda)` give
@@ -96,6 +109,8 @@ def _real_pair_point(plane: ExoPlane, sigma: float, omega: float):
     derivative :math:`-\mathrm{Im}\,G'(\sigma + i\omega)`), then
     :math:`y = \mathrm{Im}\,G(\sigma + i\omega)/\omega`,
     :math:`x = G(\sigma) - y\sigma`. Returns (ω, K_pe, K_de) or ``None``.
+    The numpy form of one step of :func:`.kernels.real_pair_trace` (its test
+    reference).
     """
     g0 = float(plane.G(sigma).real[0])
     w = float(omega)
@@ -120,15 +135,20 @@ def _real_pair_point(plane: ExoPlane, sigma: float, omega: float):
 
 def _trace(plane, sigmas, omega, limit: float):
     """Continuation of the real + pair tie over decreasing ``sigmas``: the
-    points found, until Newton fails or the gains exceed ``limit``."""
-    pts = []
-    for sg in sigmas:
-        p = _real_pair_point(plane, float(sg), omega)
-        if p is None or max(abs(p[1]), abs(p[2])) > limit:
-            break
-        omega = p[0]
-        pts.append((float(sg), *p))
-    return pts
+    points (σ, ω, K_pe, K_de) found, until Newton fails or the gains exceed
+    ``limit`` (:func:`.kernels.real_pair_trace`)."""
+    sigmas = np.ascontiguousarray(sigmas, dtype=float)
+    c0, c1, P, D, A, taus = kernel_arrays(plane.rest)
+    n, w, x, y = real_pair_trace(
+        c0[0], c1[0], P[0], D[0], A[0], taus, plane.tau, sigmas, float(omega), 30
+    )
+    kpe, kde = (np.asarray(a, float) for a in plane.axes.to_user(x[:n], y[:n]))
+    over = np.flatnonzero(np.maximum(np.abs(kpe), np.abs(kde)) > limit)
+    if over.size:
+        n = int(over[0])
+    return [
+        (float(sigmas[i]), float(w[i]), float(kpe[i]), float(kde[i])) for i in range(n)
+    ]
 
 
 def _status(plane, pts, window: str, modes: int) -> np.ndarray:

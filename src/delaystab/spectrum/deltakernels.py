@@ -32,7 +32,7 @@ import math
 import numba
 import numpy as np
 
-__all__ = ["newton_flat", "phase_totals"]
+__all__ = ["delta_d", "newton_flat", "phase_totals"]
 
 # numpy's error model for real arithmetic (inf/NaN, no exception); complex division
 # by zero still raises in numba, so the kernels test for it
@@ -75,6 +75,10 @@ def _delta_d(c0, c1, P, D, A, taus, lam):
         )
     f = -(lam * lam) + c1 * lam + c0 - delayed
     return f, -2.0 * lam + c1 - ddelayed, s
+
+
+#: Δ(λ), Δ'(λ) and the size of Δ's terms at λ, for kernels of other subpackages.
+delta_d = _delta_d
 
 
 @numba.njit(**_JIT)

@@ -5,9 +5,20 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from delaystab.design.structure import derivatives, exo_plane, scan_roots
+from delaystab.design.kernels import real_pair_trace
+from delaystab.design.structure import (
+    derivatives,
+    derivatives_numpy,
+    exo_plane,
+    scan_roots,
+)
+from delaystab.design.valley import real_pair_point
 from delaystab.model.dde import LinearDDE
-from delaystab.spectrum.characteristic import characteristic, characteristic_derivative
+from delaystab.spectrum.characteristic import (
+    characteristic,
+    characteristic_derivative,
+    kernel_arrays,
+)
 
 
 def test_derivatives_match_delta_and_finite_differences(rng):
@@ -44,3 +55,38 @@ def test_tangent_line_gives_a_double_real_root():
 def test_scan_roots_finds_every_sign_change():
     roots = scan_roots(np.sin, 0.5, 10.0, 200)
     np.testing.assert_allclose(roots, [np.pi, 2 * np.pi, 3 * np.pi], atol=1e-12)
+
+
+@pytest.mark.parametrize("order", [0, 1, 2, 5])
+def test_compiled_derivatives_equal_the_numpy_form(order, rng):
+    dde = LinearDDE(3.0, -0.4, (0.2, 0.07), P=[5.0, -2.0], D=[1.5, 0.7], A=[0.3, -0.2])
+    lam = (rng.uniform(-3, 1, 8) + 1j * rng.uniform(-40, 40, 8)).reshape(2, 4)
+    got = derivatives(dde, lam, order)
+    want = derivatives_numpy(dde, lam, order)
+    assert got.shape == want.shape == (order + 1, 2, 4)
+    np.testing.assert_allclose(got, want, rtol=1e-13, atol=1e-13)
+
+
+def test_real_pair_trace_equals_the_numpy_continuation():
+    # a real root tied with a pair (P1, tau_b = 0.2 s, tau_e = 0.1 s): the compiled
+    # continuation against one numpy Newton solve per sigma from the previous omega
+    plane = exo_plane(1.8, 1.0, 0.2, 0.1)
+    c0, c1, P, D, A, taus = kernel_arrays(plane.rest)
+    sigmas = np.linspace(-0.5, -1.4, 10)
+    n, w, x, y = real_pair_trace(
+        c0[0], c1[0], P[0], D[0], A[0], taus, plane.tau, sigmas, 8.0, 30
+    )
+    assert n > 3
+    omega = 8.0
+    for i in range(n):
+        p = real_pair_point(plane, float(sigmas[i]), omega)
+        assert p is not None
+        omega = p[0]
+        kpe, kde = plane.axes.to_user(x[i], y[i])
+        np.testing.assert_allclose([w[i], kpe, kde], p, rtol=1e-10)
+        # both roots solve Delta at the traced gains
+        lam = np.array([sigmas[i], sigmas[i] + 1j * w[i]])
+        d = plane.derivatives(float(kpe), float(kde), lam, 0)[0]
+        assert np.all(np.abs(d) < 1e-8 * (1 + abs(kpe) + abs(kde)))
+    if n < sigmas.size:  # where the trace stops, the numpy form fails too
+        assert real_pair_point(plane, float(sigmas[n]), omega) is None
