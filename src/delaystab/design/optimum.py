@@ -24,6 +24,7 @@ import numpy as np
 from ..geometry.outline import padded_window
 from ..geometry.regions import StableRegion, exoskeleton_region
 from ..model.models import BodyConstants
+from ..spectrum.charpoly import count_galerkin_right
 from ..spectrum.rightmost import rightmost
 from .multiple import (
     ActiveSet,
@@ -41,6 +42,14 @@ from .verify import certify, verified_abscissa
 
 __all__ = ["optimal_gains", "pattern_search", "pattern_searches"]
 
+#: A stencil point is skipped when a Galerkin eigenvalue lies right of the best
+#: value t + this · (1 + |t|): beyond the Galerkin error of the rightmost root.
+_EXCLUDE_MARGIN = 1e-6
+
+#: A search has converged when its stencil's half-width is below this relative to
+#: the gains (its end is then solved exactly by the active set found there).
+_CONVERGED = 1e-5
+
 
 def pattern_search(f, x0, f0, step, lower, upper, *, points: int, rounds: int):
     """Minimize ``f`` (vectorized over points) by a shrinking stencil search.
@@ -57,7 +66,9 @@ def pattern_search(f, x0, f0, step, lower, upper, *, points: int, rounds: int):
     return xs[0], fs[0]
 
 
-def pattern_searches(f, x0s, f0s, step, lower, upper, *, points: int, rounds: int):
+def pattern_searches(
+    f, x0s, f0s, step, lower, upper, *, points: int, rounds: int, excludes=None
+):
     """:func:`pattern_search` from several starts at once, in lockstep.
 
     Every search follows its own rule as if run alone; each round evaluates the
@@ -66,6 +77,12 @@ def pattern_searches(f, x0s, f0s, step, lower, upper, *, points: int, rounds: in
     is 0 in one coordinate searches along the line of the other (a stencil of
     ``points`` points: a search along an edge of the window). Returns the best
     points (n, 2) and values (n,).
+
+    ``excludes(u, v, t)``, optional, is a cheap test, True where
+    ``f(u, v) > t`` for sure: such stencil points are not evaluated (a round only
+    needs the points better than the search's best value). A test that excludes
+    a search's own centre (whose value is that best) cannot be trusted around it,
+    and is ignored for that search's stencil in that round.
     """
     x = np.array(x0s, float).reshape(-1, 2)
     fx = np.array(f0s, float).reshape(-1)
@@ -90,7 +107,16 @@ def pattern_searches(f, x0s, f0s, step, lower, upper, *, points: int, rounds: in
             line = du.size == points
             stencils.append((X, Y, line))
         us, vs = (np.concatenate([t[k] for t in stencils]) for k in (0, 1))
-        vals = np.asarray(f(us, vs))
+        sizes = [t[0].size for t in stencils]
+        vals = np.full(us.size, np.inf)
+        todo = np.ones(us.size, bool)
+        if excludes is not None:
+            thr = np.repeat(fx[idx], sizes)
+            out = np.asarray(excludes(us, vs, thr), bool)
+            trusted = ~np.asarray(excludes(x[idx, 0], x[idx, 1], fx[idx]), bool)
+            todo = ~out | np.repeat(~trusted, sizes)
+        if todo.any():
+            vals[todo] = np.asarray(f(us[todo], vs[todo]))
         at = 0
         for s, (X, Y, line) in zip(idx, stencils, strict=True):
             v = vals[at : at + X.size]
@@ -107,7 +133,7 @@ def pattern_searches(f, x0s, f0s, step, lower, upper, *, points: int, rounds: in
                     h[s] = h[s] / 3.0
             else:
                 h[s] = h[s] / 3.0
-            if np.all(h[s] <= 1e-7 * (1.0 + np.abs(x[s]))):
+            if np.all(h[s] <= _CONVERGED * (1.0 + np.abs(x[s]))):
                 active[s] = False
     return x, fx
 
@@ -158,6 +184,12 @@ def _searched(plane: ExoPlane, kpe, kde, alpha, window, modes, rounds, starts):
     def f(u, v):
         return verified_abscissa(plane.model(u, v), modes)
 
+    def excludes(u, v, t):
+        # a Galerkin eigenvalue clearly right of t: α > t unless it is spurious
+        # (then the search's centre is excluded too, and the test ignored there)
+        margin = _EXCLUDE_MARGIN * (1.0 + np.abs(t))
+        return count_galerkin_right(plane.model(u, v), modes, t + margin) > 0
+
     starts_ij = _local_minima(alpha, starts)
     x0s = [(kpe[i], kde[j]) for i, j in starts_ij]
     f0s = [alpha[i, j] for i, j in starts_ij]
@@ -176,7 +208,15 @@ def _searched(plane: ExoPlane, kpe, kde, alpha, window, modes, rounds, starts):
                 f0s.append(f0)
                 steps.append(np.array(d))
     xs, fxs = pattern_searches(
-        f, x0s, f0s, np.array(steps), lower, upper, points=5, rounds=rounds
+        f,
+        x0s,
+        f0s,
+        np.array(steps),
+        lower,
+        upper,
+        points=5,
+        rounds=rounds,
+        excludes=excludes,
     )
     out = []
     for x, fx in zip(xs, fxs, strict=True):

@@ -40,9 +40,16 @@ from functools import lru_cache
 import numpy as np
 
 from ..model.dde import LinearDDE
+from .polykernels import counts_right
 from .reduced import ReducedOperator, reduced_operator
 
-__all__ = ["PolyBasis", "charpoly", "faddeev_leverrier", "poly_basis"]
+__all__ = [
+    "PolyBasis",
+    "charpoly",
+    "count_galerkin_right",
+    "faddeev_leverrier",
+    "poly_basis",
+]
 
 
 @dataclass(frozen=True, eq=False)
@@ -127,3 +134,34 @@ def charpoly(dde: LinearDDE, basis: PolyBasis) -> np.ndarray:
     # + c s = - (minus_c) s
     out[:, : basis.S.shape[1]] -= minus_c @ basis.S
     return out
+
+
+def count_galerkin_right(dde: LinearDDE, modes: int, sigma) -> np.ndarray:
+    r"""Galerkin eigenvalues right of ``sigma`` per equation, without an eigensolve.
+
+    The Routh–Hurwitz count of the roots of :math:`p(\sigma + \mu)`
+    (:func:`~delaystab.spectrum.polykernels.count_right`; O(N²) per equation):
+    the eigenvalues of the reduced matrix :math:`T` with
+    :math:`\mathrm{Re}\,\lambda > \sigma`; the other :math:`N - 1` eigenvalues
+    of :math:`L` (those of :math:`\tilde B`) are not counted. Spurious Galerkin
+    eigenvalues count like any other.
+
+    Parameters
+    ----------
+    dde : LinearDDE
+        A batch of equations sharing their delays.
+    modes : int
+        Galerkin order N.
+    sigma : array_like
+        The line per equation (broadcast to the batch).
+
+    Returns
+    -------
+    ndarray of int, the batch's shape
+        The counts; -1 where undetermined (an eigenvalue within rounding of the
+        line) or ``sigma`` is not finite.
+    """
+    flat = dde.ravel()
+    pc = charpoly(flat, poly_basis(dde.delays, modes))
+    s = np.ascontiguousarray(np.broadcast_to(sigma, dde.shape), dtype=float)
+    return counts_right(pc, s.reshape(-1)).reshape(dde.shape)

@@ -18,6 +18,7 @@ import numpy as np
 __all__ = [
     "count_in_disk",
     "count_right",
+    "counts_right",
     "horner",
     "newton_root",
     "poly_roots",
@@ -394,4 +395,17 @@ def band_certificate(pc, roots, sigma):
         if np.isfinite(sigma[i]):
             got = count_right(pc[i], sigma[i], work)
             out[i] = got >= 0 and got == _known_right(roots[i], sigma[i])
+    return out
+
+
+@numba.njit(**_JIT)
+def counts_right(pc, sigma):
+    """:func:`count_right` of every row of ``pc`` (one polynomial per row) right
+    of its own ``sigma[i]``; -1 where undetermined or ``sigma[i]`` is not finite."""
+    n = pc.shape[0]
+    out = np.full(n, -1, np.int64)
+    work = np.empty(6 * pc.shape[1] + 16)
+    for i in range(n):
+        if np.isfinite(sigma[i]):
+            out[i] = count_right(pc[i], sigma[i], work)
     return out

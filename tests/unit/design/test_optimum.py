@@ -16,7 +16,7 @@ import pytest
 from scipy.optimize import minimize
 
 from delaystab.design.multiple import ActiveSet, edge_double_roots, triple_roots
-from delaystab.design.optimum import optimal_gains, pattern_search
+from delaystab.design.optimum import optimal_gains, pattern_search, pattern_searches
 from delaystab.design.structure import exo_plane
 from delaystab.geometry.outline import padded_window
 from delaystab.geometry.regions import exoskeleton_region
@@ -138,6 +138,42 @@ def test_pattern_search_finds_a_kink():
         f, (3.0, 2.0), 5.0, (0.5, 0.5), (-9, -9), (9, 9), points=5, rounds=200
     )
     assert fx < 1e-8 and np.allclose(x, (1.0, -0.5), atol=1e-8)
+
+
+def test_excluded_points_change_no_search_and_a_false_test_is_ignored():
+    # the same searches with a cheap exact test "f > t", with a test that is
+    # wrong around one minimum (it also excludes that search's centre), and
+    # without: same ends, fewer evaluations
+    def f(u, v):
+        return np.minimum(
+            np.maximum(np.abs(u - 1.0), 2 * np.abs(v + 0.5)),
+            0.3 + np.hypot(u + 4.0, v - 3.0),
+        )
+
+    calls = []
+
+    def counted(u, v):
+        calls.append(np.size(u))
+        return f(u, v)
+
+    def exact(u, v, t):
+        return f(u, v) > t + 1e-12
+
+    def wrong(u, v, t):  # claims everything near (-4, 3) is worse
+        return exact(u, v, t) | (np.hypot(u + 4.0, v - 3.0) < 2.0)
+
+    starts = [(3.0, 2.0), (-3.0, 2.5), (0.0, -1.0)]
+    args = (starts, [f(*x) for x in starts], (0.5, 0.5), (-9, -9), (9, 9))
+    kw = {"points": 5, "rounds": 60}
+    want = pattern_searches(counted, *args, **kw)
+    n_all = sum(calls)
+    for test in (exact, wrong):
+        calls.clear()
+        got = pattern_searches(counted, *args, **kw, excludes=test)
+        np.testing.assert_array_equal(got[0], want[0])
+        np.testing.assert_array_equal(got[1], want[1])
+        assert sum(calls) < n_all
+    np.testing.assert_allclose(want[0][1], (-4.0, 3.0), atol=1e-6)
 
 
 def _cases(n, seed):

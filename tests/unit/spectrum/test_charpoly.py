@@ -8,7 +8,12 @@ import numpy as np
 import pytest
 
 from delaystab.model.models import assisted_model, pendulum_pda
-from delaystab.spectrum.charpoly import charpoly, faddeev_leverrier, poly_basis
+from delaystab.spectrum.charpoly import (
+    charpoly,
+    count_galerkin_right,
+    faddeev_leverrier,
+    poly_basis,
+)
 from delaystab.spectrum.polykernels import horner
 
 
@@ -62,3 +67,24 @@ def test_its_roots_are_the_eigenvalues_of_T(dde):
             p, _ = horner(c, z)
             size = np.sum(np.abs(c) * np.abs(z) ** np.arange(c.size))
             assert abs(p) <= 1e-10 * size
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_count_right_of_a_line_equals_the_eigenvalues_of_T(seed):
+    # random gains in the paper's ranges, lines at random offsets from the
+    # eigenvalues' real parts (not within rounding of one): the count is exact
+    rng = np.random.default_rng(seed)
+    kpe, kde = rng.uniform(0, 3000, 150), rng.uniform(0, 1500, 150)
+    dde = assisted_model(2.13, 0.69, 0.2, kpe, kde, 0.1)
+    ev = np.linalg.eigvals(poly_basis(dde.delays, 14).reduced.assemble(dde))
+    re = np.sort(ev.real, axis=-1)
+    pick = rng.integers(0, re.shape[1] - 1, re.shape[0])
+    rows = np.arange(re.shape[0])
+    gap = re[rows, pick + 1] - re[rows, pick]
+    ok = gap > 1e-3 * (1 + np.abs(re[rows, pick]))
+    sigma = re[rows, pick] + rng.uniform(0.1, 0.9, re.shape[0]) * gap
+    got = count_galerkin_right(dde, 14, sigma)
+    want = np.sum(ev.real > sigma[:, None], axis=-1)
+    assert ok.sum() > 50  # conjugate pairs share a real part: no line between
+    np.testing.assert_array_equal(got[ok], want[ok])
+    assert np.all(count_galerkin_right(dde, 14, np.inf) == -1)
