@@ -322,7 +322,19 @@ def optimal_gains(
     points += _searched(plane, kpe, kde, alpha, window, modes, rounds, starts)
     # exact solves may land outside the window (or fail to finite gains)
     points = [p for p in points if p[4] is None or _usable(p[4], window)]
-    return _best(plane, points, window, modes)
+    return _best(plane, _without_duplicates(points), window, modes)
+
+
+def _without_duplicates(points: list) -> list:
+    """The candidates without a map or search point that an exact solve also
+    found (same gains to 1e-12): the exact one says what kind of point it is."""
+    exact = np.array([(p[1], p[2]) for p in points if p[0] == "exact"]).reshape(-1, 2)
+
+    def found(p) -> bool:
+        tol = 1e-12 * (1.0 + np.abs(np.array(p[1:3])))
+        return bool(np.any(np.all(np.abs(exact - p[1:3]) <= tol, axis=1)))
+
+    return [p for p in points if p[0] == "exact" or not found(p)]
 
 
 def _best(plane: ExoPlane, points, window: str, modes: int) -> Optimum:

@@ -133,6 +133,57 @@ def real_pair_point(plane: ExoPlane, sigma: float, omega: float):
     return w, float(kpe), float(kde)
 
 
+def real_pair_minimum(plane: ExoPlane, sigma: float, omega: float):
+    r"""The lowest point of a real + pair valley: a fold of its σ-parameterization.
+
+    Along the tie, :math:`F(\sigma, \omega) = \mathrm{Re}\,G(\sigma + i\omega)
+    - G(\sigma) = 0` (:func:`real_pair_point`); σ, which is α on the valley, is
+    smallest where the curve's tangent is vertical in σ,
+    :math:`\partial F/\partial\omega = -\mathrm{Im}\,G'(\sigma + i\omega) = 0`:
+    a square system in (σ, ω), where the continuation in ω breaks down. Newton's
+    method with the Jacobian
+
+    .. math::
+
+        \begin{pmatrix}
+        \mathrm{Re}\,G'(\lambda) - G'(\sigma) & -\mathrm{Im}\,G'(\lambda) \\
+        \mathrm{Im}\,G''(\lambda) & \mathrm{Re}\,G''(\lambda)
+        \end{pmatrix}, \qquad \lambda = \sigma + i\omega,
+
+    from a point of the valley near it. Returns (σ, ω, K_pe, K_de, residual) with
+    the residual max |Δ| of both roots at those gains (1/s²), or ``None`` if it
+    does not converge (relative step 1e-13) to ω > 0.
+    """
+    with np.errstate(all="ignore"):
+        return _real_pair_minimum(plane, float(sigma), float(omega))
+
+
+def _real_pair_minimum(plane: ExoPlane, sg: float, w: float):
+    for _ in range(40):
+        g0 = plane.G(sg, 1).real
+        g = plane.G(complex(sg, w), 2)
+        F = np.array([g[0].real - g0[0], g[1].imag])
+        J = np.array([[g[1].real - g0[1], -g[1].imag], [g[2].imag, g[2].real]])
+        if not (np.all(np.isfinite(F)) and np.all(np.isfinite(J))):
+            return None
+        try:
+            step = np.linalg.solve(J, F)
+        except np.linalg.LinAlgError:
+            return None
+        sg, w = sg - float(step[0]), w - float(step[1])
+        if w <= 0.0:
+            return None
+        if np.all(np.abs(step) <= 1e-13 * (1.0 + np.abs([sg, w]))):
+            break
+    else:
+        return None
+    g0 = float(plane.G(sg).real[0])
+    y = float(plane.G(complex(sg, w)).imag[0]) / w
+    kpe, kde = (float(v) for v in plane.axes.to_user(g0 - y * sg, y))
+    d = plane.derivatives(kpe, kde, np.array([sg, complex(sg, w)]), 0)[0]
+    return sg, w, kpe, kde, float(np.max(np.abs(d)))
+
+
 def _trace(plane, sigmas, omega, limit: float):
     """Continuation of the real + pair tie over decreasing ``sigmas``: the
     points (σ, ω, K_pe, K_de) found, until Newton fails or the gains exceed
@@ -167,6 +218,24 @@ def _status(plane, pts, window: str, modes: int) -> np.ndarray:
         s = sg[inside]
         out[np.flatnonzero(inside)[a > s + 1e-7 * (1.0 + np.abs(s))]] = 1
     return out
+
+
+def _minimum(plane, good, kind: str, window: str, modes: int) -> Candidate | None:
+    """:func:`real_pair_minimum` from the last good tie, if it is one: below it,
+    in the window, solved to 1e-10 and the rightmost there."""
+    m = real_pair_minimum(plane, good[0], good[1])
+    if m is None:
+        return None
+    sg, w, kpe, kde, res = m
+    scale = 1.0 + abs(good[0])
+    if not (res <= 1e-10 and sg <= good[0] + 1e-9 * scale and abs(w - good[1]) < 1.0):
+        return None
+    c = Candidate(kpe, kde, sg, (complex(sg), complex(sg, w)), _VALLEY_MIN, res)
+    return c if _ok(plane, c, window, modes) else None
+
+
+#: The kind of a valley's lowest point (an optimum with a tie one condition short).
+_VALLEY_MIN = "real root + complex pair, valley minimum"
 
 
 def follow_real_pair(
@@ -222,6 +291,10 @@ def follow_real_pair(
     if why in (2, 3):  # the valley leaves the quadrant: the tie on that edge
         edge = ("Kpe",) if why == 2 else ("Kde",)
         c = refine(plane, kpe, kde, ActiveSet(1, (1,), edge), sg, [w])
+        if c is not None:
+            return c
+    if why is None:  # the continuation broke down: often the valley's lowest point
+        c = _minimum(plane, good, start.kind, window, modes)
         if c is not None:
             return c
     end = Candidate(kpe, kde, sg, (complex(sg), complex(sg, w)), start.kind, 0.0)
