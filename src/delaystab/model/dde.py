@@ -29,6 +29,16 @@ import numpy as np
 __all__ = ["LinearDDE"]
 
 
+def _read_only(arr: np.ndarray, shape: tuple[int, ...]) -> np.ndarray:
+    """A read-only view of ``arr`` broadcast to ``shape`` (a plain view where the
+    shape already matches: ``numpy.broadcast_to`` costs ~3 µs per call)."""
+    if arr.shape != shape:
+        return np.broadcast_to(arr, shape)
+    view = arr.view()
+    view.flags.writeable = False
+    return view
+
+
 def _as_float_array(name: str, value: object) -> np.ndarray:
     try:
         arr = np.asarray(value, dtype=float)
@@ -116,15 +126,18 @@ class LinearDDE:
         broadcasting to the common batch shape is done.
         """
         self = object.__new__(cls)
-        shape = np.broadcast_shapes(
-            np.shape(c0), np.shape(c1), P.shape[:-1], D.shape[:-1], A.shape[:-1]
-        )
+        c0, c1 = np.asarray(c0), np.asarray(c1)
+        shape = c0.shape
+        if not (c1.shape == shape == P.shape[:-1] == D.shape[:-1] == A.shape[:-1]):
+            shape = np.broadcast_shapes(
+                shape, c1.shape, P.shape[:-1], D.shape[:-1], A.shape[:-1]
+            )
         k = len(delays)
         object.__setattr__(self, "delays", delays)
-        object.__setattr__(self, "c0", np.broadcast_to(c0, shape))
-        object.__setattr__(self, "c1", np.broadcast_to(c1, shape))
+        object.__setattr__(self, "c0", _read_only(c0, shape))
+        object.__setattr__(self, "c1", _read_only(c1, shape))
         for name, arr in (("P", P), ("D", D), ("A", A)):
-            object.__setattr__(self, name, np.broadcast_to(arr, (*shape, k)))
+            object.__setattr__(self, name, _read_only(arr, (*shape, k)))
         return self
 
     # ------------------------------------------------------------------ shape
