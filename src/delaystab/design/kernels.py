@@ -64,7 +64,8 @@ def real_pair_trace(c0, c1, P, D, A, taus, tau, sigmas, omega, maxiter):
     omega : float
         ω of the pair at the previous σ (the first Newton start).
     maxiter : int
-        Newton iterations per σ; not converged (step above 1e-14 (1 + ω)) by then
+        Newton iterations per σ; not converged (step above 1e-12 (1 + ω): the
+        rounding of F alone makes steps of ~1e-13 ω) by then
         ends the trace, as do a non-finite value, a zero derivative or ω ≤ 0.
 
     Returns
@@ -93,7 +94,7 @@ def real_pair_trace(c0, c1, P, D, A, taus, tau, sigmas, omega, maxiter):
             w -= step
             if w <= 0.0:
                 return j, omegas, xs, ys
-            if abs(step) <= 1e-14 * (1.0 + w):
+            if abs(step) <= 1e-12 * (1.0 + w):
                 done = True
                 break
         if not done:

@@ -124,7 +124,7 @@ def real_pair_point(plane: ExoPlane, sigma: float, omega: float):
         w -= step
         if w <= 0:
             return None
-        if abs(step) <= 1e-14 * (1.0 + w):
+        if abs(step) <= 1e-12 * (1.0 + w):
             break
     else:
         return None
@@ -152,7 +152,7 @@ def real_pair_minimum(plane: ExoPlane, sigma: float, omega: float):
 
     from a point of the valley near it. Returns (σ, ω, K_pe, K_de, residual) with
     the residual max |Δ| of both roots at those gains (1/s²), or ``None`` if it
-    does not converge (relative step 1e-13) to ω > 0.
+    does not converge (relative step 1e-12) to ω > 0.
     """
     with np.errstate(all="ignore"):
         return _real_pair_minimum(plane, float(sigma), float(omega))
@@ -173,7 +173,7 @@ def _real_pair_minimum(plane: ExoPlane, sg: float, w: float):
         sg, w = sg - float(step[0]), w - float(step[1])
         if w <= 0.0:
             return None
-        if np.all(np.abs(step) <= 1e-13 * (1.0 + np.abs([sg, w]))):
+        if np.all(np.abs(step) <= 1e-12 * (1.0 + np.abs([sg, w]))):
             break
     else:
         return None
