@@ -67,7 +67,7 @@ def pattern_search(f, x0, f0, step, lower, upper, *, points: int, rounds: int):
 
 
 def pattern_searches(
-    f, x0s, f0s, step, lower, upper, *, points: int, rounds: int, excludes=None
+    f, x0s, f0s, step, lower, upper, *, points: int, rounds: int, worse=None
 ):
     """:func:`pattern_search` from several starts at once, in lockstep.
 
@@ -78,11 +78,13 @@ def pattern_searches(
     ``points`` points: a search along an edge of the window). Returns the best
     points (n, 2) and values (n,).
 
-    ``excludes(u, v, t)``, optional, is a cheap test, True where
-    ``f(u, v) > t`` for sure: such stencil points are not evaluated (a round only
-    needs the points better than the search's best value). A test that excludes
-    a search's own centre (whose value is that best) cannot be trusted around it,
-    and is ignored for that search's stencil in that round.
+    ``worse(u, v, t)``, optional, is a cheap integer score that grows where
+    ``f(u, v) > t`` (e.g. a count of roots right of ``t``): a round only needs
+    the points better than the search's best value, so a stencil point scoring
+    higher than the search's own centre (whose value is that best) at the same
+    ``t`` is not evaluated. A boolean test (True: surely worse) is the score 0/1;
+    one that fails at the centre excludes nothing there, nor does a negative
+    (undetermined) score at the centre.
     """
     x = np.array(x0s, float).reshape(-1, 2)
     fx = np.array(f0s, float).reshape(-1)
@@ -110,11 +112,14 @@ def pattern_searches(
         sizes = [t[0].size for t in stencils]
         vals = np.full(us.size, np.inf)
         todo = np.ones(us.size, bool)
-        if excludes is not None:
-            thr = np.repeat(fx[idx], sizes)
-            out = np.asarray(excludes(us, vs, thr), bool)
-            trusted = ~np.asarray(excludes(x[idx, 0], x[idx, 1], fx[idx]), bool)
-            todo = ~out | np.repeat(~trusted, sizes)
+        thr = np.repeat(fx[idx], sizes)
+        if worse is not None:
+            # one call: the stencils, then their centres, at the searches' best
+            cu = np.concatenate([us, x[idx, 0]])
+            cv = np.concatenate([vs, x[idx, 1]])
+            score = np.asarray(worse(cu, cv, np.concatenate([thr, fx[idx]])), int)
+            centre = np.repeat(score[us.size :], sizes)
+            todo = (centre < 0) | (score[: us.size] <= centre)
         if todo.any():
             vals[todo] = np.asarray(f(us[todo], vs[todo]))
         at = 0
@@ -184,11 +189,13 @@ def _searched(plane: ExoPlane, kpe, kde, alpha, window, modes, rounds, starts):
     def f(u, v):
         return verified_abscissa(plane.model(u, v), modes)
 
-    def excludes(u, v, t):
-        # a Galerkin eigenvalue clearly right of t: α > t unless it is spurious
-        # (then the search's centre is excluded too, and the test ignored there)
+    def worse(u, v, t):
+        # Galerkin eigenvalues clearly right of t: more than at the search's
+        # centre (where any are spurious: its α is t) means α > t, unless a
+        # spurious one crossed the line in between
         margin = _EXCLUDE_MARGIN * (1.0 + np.abs(t))
-        return count_galerkin_right(plane.model(u, v), modes, t + margin) > 0
+        n = count_galerkin_right(plane.model(u, v), modes, t + margin)
+        return np.where(n < 0, -1, n)  # undetermined: evaluated
 
     starts_ij = _local_minima(alpha, starts)
     x0s = [(kpe[i], kde[j]) for i, j in starts_ij]
@@ -216,7 +223,7 @@ def _searched(plane: ExoPlane, kpe, kde, alpha, window, modes, rounds, starts):
         upper,
         points=5,
         rounds=rounds,
-        excludes=excludes,
+        worse=worse,
     )
     out = []
     for x, fx in zip(xs, fxs, strict=True):

@@ -169,7 +169,7 @@ def test_excluded_points_change_no_search_and_a_false_test_is_ignored():
     n_all = sum(calls)
     for test in (exact, wrong):
         calls.clear()
-        got = pattern_searches(counted, *args, **kw, excludes=test)
+        got = pattern_searches(counted, *args, **kw, worse=test)
         np.testing.assert_array_equal(got[0], want[0])
         np.testing.assert_array_equal(got[1], want[1])
         assert sum(calls) < n_all
