@@ -144,7 +144,7 @@ def design_margin(design: str) -> Figure:
         ax.set_visible(False)
     fig.suptitle(
         r"Delay margin of the fastest-decay gains: $\tau_e^+ - \tau_e$ "
-        f"(searched up to {float(ds.attrs.get('tau_max', 1.0)):g} s); "
-        "//: no stabilizing gains, dots: stable over the whole searched range"
+        f"(searched up to {float(ds.attrs.get('tau_max', 1.0)):g} s)\n"
+        "//: no stabilizing gains; dots: stable over the whole searched range"
     )
     return fig
