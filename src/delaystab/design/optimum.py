@@ -112,9 +112,9 @@ def pattern_searches(
         sizes = [t[0].size for t in stencils]
         vals = np.full(us.size, np.inf)
         todo = np.ones(us.size, bool)
-        thr = np.repeat(fx[idx], sizes)
         if worse is not None:
             # one call: the stencils, then their centres, at the searches' best
+            thr = np.repeat(fx[idx], sizes)
             cu = np.concatenate([us, x[idx, 0]])
             cv = np.concatenate([vs, x[idx, 1]])
             score = np.asarray(worse(cu, cv, np.concatenate([thr, fx[idx]])), int)
@@ -194,8 +194,8 @@ def _searched(plane: ExoPlane, kpe, kde, alpha, window, modes, rounds, starts):
         # centre (where any are spurious: its α is t) means α > t, unless a
         # spurious one crossed the line in between
         margin = _EXCLUDE_MARGIN * (1.0 + np.abs(t))
-        n = count_galerkin_right(plane.model(u, v), modes, t + margin)
-        return np.where(n < 0, -1, n)  # undetermined: evaluated
+        # (-1 where undetermined: such a point is evaluated)
+        return count_galerkin_right(plane.model(u, v), modes, t + margin)
 
     starts_ij = _local_minima(alpha, starts)
     x0s = [(kpe[i], kde[j]) for i, j in starts_ij]

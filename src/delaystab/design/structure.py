@@ -46,10 +46,19 @@ def derivatives(dde: LinearDDE, lam, order: int) -> np.ndarray:
     """:math:`\\Delta^{(n)}(\\lambda)` for :math:`n = 0..` ``order`` (compiled:
     :func:`.kernels.delta_derivatives`; same arguments and result as
     :func:`derivatives_numpy`)."""
-    lam = np.asarray(lam, dtype=complex)
+    return _compiled(_one_equation(dde), np.asarray(lam, dtype=complex), order)
+
+
+def _one_equation(dde: LinearDDE) -> tuple:
+    """``(c0, c1, P, D, A, delays)`` of a one-equation ``dde`` for the kernels."""
     c0, c1, P, D, A, taus = kernel_arrays(dde)
+    return float(c0[0]), float(c1[0]), P[0], D[0], A[0], taus
+
+
+def _compiled(arrays: tuple, lam: np.ndarray, order: int) -> np.ndarray:
+    """:func:`.kernels.delta_derivatives` at ``lam`` of any shape."""
     flat = np.ascontiguousarray(lam.reshape(-1))
-    out = delta_derivatives(c0[0], c1[0], P[0], D[0], A[0], taus, flat, int(order))
+    out = delta_derivatives(*arrays, flat, int(order))
     return out.reshape((order + 1, *lam.shape))
 
 
@@ -116,15 +125,13 @@ class ExoPlane:
     tau: float
 
     @cached_property
-    def _rest_arrays(self) -> tuple:
-        c0, c1, P, D, A, taus = kernel_arrays(self.rest)
-        return float(c0[0]), float(c1[0]), P[0], D[0], A[0], taus
+    def rest_arrays(self) -> tuple:
+        """``rest`` as the compiled kernels take it: ``(c0, c1, P, D, A, delays)``."""
+        return _one_equation(self.rest)
 
     def _R(self, lam: np.ndarray, order: int) -> np.ndarray:
         """:math:`R^{(n)}(\\lambda)`, n = 0..``order`` (compiled)."""
-        flat = np.ascontiguousarray(lam.reshape(-1))
-        out = delta_derivatives(*self._rest_arrays, flat, int(order))
-        return out.reshape((order + 1, *lam.shape))
+        return _compiled(self.rest_arrays, lam, order)
 
     def model(self, Kpe, Kde) -> LinearDDE:
         """The equations at user gains (broadcast)."""

@@ -13,7 +13,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..spectrum.characteristic import kernel_arrays
 from ..spectrum.rightmost import rightmost
 from .kernels import real_pair_trace
 from .multiple import ActiveSet, Candidate, active_set, refine
@@ -189,9 +188,8 @@ def _trace(plane, sigmas, omega, limit: float):
     points (σ, ω, K_pe, K_de) found, until Newton fails or the gains exceed
     ``limit`` (:func:`.kernels.real_pair_trace`)."""
     sigmas = np.ascontiguousarray(sigmas, dtype=float)
-    c0, c1, P, D, A, taus = kernel_arrays(plane.rest)
     n, w, x, y = real_pair_trace(
-        c0[0], c1[0], P[0], D[0], A[0], taus, plane.tau, sigmas, float(omega), 30
+        *plane.rest_arrays, plane.tau, sigmas, float(omega), 30
     )
     kpe, kde = (np.asarray(a, float) for a in plane.axes.to_user(x[:n], y[:n]))
     over = np.flatnonzero(np.maximum(np.abs(kpe), np.abs(kde)) > limit)
@@ -220,7 +218,7 @@ def _status(plane, pts, window: str, modes: int) -> np.ndarray:
     return out
 
 
-def _minimum(plane, good, kind: str, window: str, modes: int) -> Candidate | None:
+def _minimum(plane, good, window: str, modes: int) -> Candidate | None:
     """:func:`real_pair_minimum` from the last good tie, if it is one: below it,
     in the window, solved to 1e-10 and the rightmost there."""
     m = real_pair_minimum(plane, good[0], good[1])
@@ -294,7 +292,7 @@ def follow_real_pair(
         if c is not None:
             return c
     if why is None:  # the continuation broke down: often the valley's lowest point
-        c = _minimum(plane, good, start.kind, window, modes)
+        c = _minimum(plane, good, window, modes)
         if c is not None:
             return c
     end = Candidate(kpe, kde, sg, (complex(sg), complex(sg, w)), start.kind, 0.0)
