@@ -27,6 +27,7 @@ from delaystab.model.paper import (
 )
 from delaystab.spectrum import reduced as fastroots
 from delaystab.spectrum.characteristic import (
+    FLOOR_ULPS,
     characteristic,
     characteristic_derivative,
     newton_polish,
@@ -39,7 +40,7 @@ from delaystab.spectrum.reduced import (
     reduced_operator,
     rightmost_fast,
 )
-from delaystab.spectrum.rightmost import rightmost
+from delaystab.spectrum.rightmost import missed_roots, rightmost
 from delaystab.spectrum.rootcount import count_roots_right_of
 
 J = BodyConstants().inertia
@@ -281,15 +282,24 @@ def test_real_complex_transition(lam0):
     """A real pair merging into a complex pair at the rightmost root.
 
     Off the transition (a pair split by more than ~1e-6) both paths agree to 1e-8.
-    At the exact double root the root itself is ill-conditioned: with Δ evaluated
-    to ε·scale, Newton stops within √(ε·scale/|Δ''|) ≈ 1e-7 of λ0 whichever path
-    started it, so there both are checked against the known λ0 at that level.
+    At the exact double root the root itself is ill-conditioned: Newton stops once
+    |Δ| ≤ FLOOR_ULPS·ε·scale, which near a double root is anywhere within
+    d = √(2·FLOOR_ULPS·ε·scale/|Δ''|) of λ0 (~1e-6; where inside depends on the
+    rounding of the BLAS build), so there both are checked against λ0 at d.
     """
     kpe, kde = _double_root_gains(lam0)
     dde = _p0(kpe, kde)
+    lam = np.asarray(lam0 + 0j)
+    h = 1e-4
+    d2 = abs(
+        complex(characteristic_derivative(dde, lam + h))
+        - complex(characteristic_derivative(dde, lam - h))
+    ) / (2 * h)
+    d = np.sqrt(2 * FLOOR_ULPS * np.finfo(float).eps * float(term_scale(dde, lam)) / d2)
+    assert 1e-8 < d < 3e-6
     ref, fast = rightmost(dde, method="eig"), rightmost(dde, method="fast")
-    assert abs(ref.spectral_abscissa - lam0) < 2e-7
-    assert abs(fast.spectral_abscissa - lam0) < 2e-7
+    assert abs(ref.spectral_abscissa - lam0) < d
+    assert abs(fast.spectral_abscissa - lam0) < d
     # both sides of the transition (a real pair on one, a complex pair on the other)
     rel = np.array([-1e-2, -1e-4, -1e-6, -1e-8, 1e-8, 1e-6, 1e-4, 1e-2])
     line = _p0(kpe * (1 + rel), kde)
@@ -591,7 +601,11 @@ def test_three_real_roots_around_the_inflection(spread):
     fast, ref = rightmost(dde, method="fast"), rightmost(dde, method="eig")
     for r in (fast, ref):
         assert abs(r.spectral_abscissa - exact.max()) < atol
-        assert not r.flagged
+        # at the narrowest spread the members are within rounding of each other
+        # for some BLAS builds and deflation can miss the middle one: then the
+        # point is flagged, and the count must not show a missed root right of it
+        # (it is undetermined there: |Δ| is below its rounding on the line)
+        assert not r.flagged or (spread < 1e-3 and missed_roots(dde, r) <= 0)
     np.testing.assert_allclose(
         fast.spectral_abscissa, ref.spectral_abscissa, rtol=0, atol=max(atol, TOL)
     )
