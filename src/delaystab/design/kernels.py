@@ -33,7 +33,7 @@ import numpy as np
 
 from ..spectrum.deltakernels import delta_d
 
-__all__ = ["delta_derivatives", "real_pair_trace"]
+__all__ = ["active_equations", "delta_derivatives", "real_pair_trace"]
 
 _JIT = {"cache": True, "nogil": True, "error_model": "numpy"}
 
@@ -140,4 +140,49 @@ def delta_derivatives(c0, c1, P, D, A, taus, lam, order):
                 if n >= 2:
                     term += 0.5 * n * (n - 1) * q2 * pw[n - 2]
                 out[n, j] -= term * e
+    return out
+
+
+@numba.njit(**_JIT)
+def active_equations(c0, c1, P, D, A, taus, tau, x, y, sigma, omegas, real, pairs):
+    r"""The residuals of an active set (:func:`~delaystab.design.multiple.refine`).
+
+    With the exoskeleton term's coefficients :math:`(x, y)` and
+    :math:`t = -\tau_e`,
+    :math:`\Delta^{(n)} = R^{(n)} - [(x + y\lambda) t^n + n y t^{n-1}]
+    e^{-\lambda\tau_e}` (:meth:`~delaystab.design.structure.ExoPlane.derivatives`;
+    ``c0 … taus`` is the equation without the term). The residuals are
+    :math:`\mathrm{Re}\,\Delta^{(n)}(\sigma)` for n < ``real``, then per pair j
+    :math:`\mathrm{Re}` and :math:`\mathrm{Im}\,\Delta^{(n)}(\sigma + i\omega_j)`
+    for n < ``pairs[j]``: the real vector of ``multiple._equations``, in one call.
+    """
+    size = real + 2 * np.sum(pairs)
+    out = np.empty(size)
+    lam = np.empty(1, np.complex128)
+    t = -tau
+    pos = 0
+    for j in range(-1, pairs.shape[0]):
+        if j < 0:
+            if real == 0:
+                continue
+            z = complex(sigma, 0.0)
+            count = real
+        else:
+            z = complex(sigma, omegas[j])
+            count = pairs[j]
+        lam[0] = z
+        R = delta_derivatives(c0, c1, P, D, A, taus, lam, count - 1)
+        e = np.exp(-z * tau)
+        for n in range(count):
+            lead = n * y * math.pow(t, n - 1) if n else 0.0
+            d = R[n, 0] - ((x + y * z) * math.pow(t, n) + lead) * e
+            if j < 0:
+                out[pos] = d.real
+                pos += 1
+            else:
+                out[pos] = d.real
+                out[pos + count] = d.imag
+                pos += 1
+        if j >= 0:
+            pos += count
     return out

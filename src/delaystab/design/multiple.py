@@ -23,6 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import root as solve
 
+from .kernels import active_equations
 from .structure import ExoPlane, scan_roots
 
 __all__ = [
@@ -132,7 +133,25 @@ def _candidate(plane, kpe, kde, sigma, s: ActiveSet) -> Candidate:
 
 
 def _equations(plane, kpe, kde, sigma, omegas, s: ActiveSet) -> np.ndarray:
-    """The residuals of an active set at (σ, ω_j, gains) in 1/s² (real vector)."""
+    """The residuals of an active set at (σ, ω_j, gains) in 1/s² (real vector):
+    Re Δ⁽ⁿ⁾(σ) for n < ``s.real``, then Re and Im Δ⁽ⁿ⁾(σ + iω_j) for n < p_j
+    (compiled: :func:`.kernels.active_equations`; the reference is
+    :func:`_equations_numpy`)."""
+    x, y = (float(v) for v in plane.axes.to_model(kpe, kde))
+    return active_equations(
+        *plane.rest_arrays,
+        plane.tau,
+        x,
+        y,
+        float(sigma),
+        np.asarray(omegas, dtype=float),
+        s.real,
+        np.asarray(s.pairs, dtype=np.int64),
+    )
+
+
+def _equations_numpy(plane, kpe, kde, sigma, omegas, s: ActiveSet) -> np.ndarray:
+    """:func:`_equations` from :meth:`~.structure.ExoPlane.derivatives`."""
     out = []
     if s.real:
         out += list(plane.derivatives(kpe, kde, sigma, s.real - 1).real)

@@ -22,6 +22,7 @@ parameter grid is evaluated in one vectorized call.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -149,7 +150,7 @@ class LinearDDE:
     @property
     def size(self) -> int:
         """Number of equations in the batch."""
-        return int(np.prod(self.shape, dtype=int))
+        return math.prod(self.shape)
 
     @property
     def n_delays(self) -> int:

@@ -32,7 +32,7 @@ import math
 import numba
 import numpy as np
 
-__all__ = ["delta_d", "newton_flat", "phase_totals"]
+__all__ = ["delta_d", "newton_flat", "newton_one", "phase_totals"]
 
 # numpy's error model for real arithmetic (inf/NaN, no exception); complex division
 # by zero still raises in numba, so the kernels test for it
@@ -82,6 +82,44 @@ delta_d = _delta_d
 
 
 @numba.njit(**_JIT)
+def newton_one(c0, c1, P, D, A, taus, z, tol, maxiter, floor_ulps):
+    """Newton's method on one equation's Δ from ``z``: (root, |Δ| there,
+    converged, iterations used); the rules of :func:`newton_flat`."""
+    eps = np.finfo(np.float64).eps
+    stopped = False
+    failed = False
+    it = 0
+    for it in range(1, maxiter + 1):  # noqa: B007 - reported afterwards
+        f, fp, s = _delta_d(c0, c1, P, D, A, taus, z)
+        floor = abs(f) <= floor_ulps * eps * s
+        if fp == 0:  # numpy: f / 0 is not finite; numba would raise
+            failed = True
+            break
+        step = f / fp
+        size = abs(step)
+        limit = 10.0 * (1.0 + abs(z))
+        if size > limit:
+            step = step * (limit / size)
+        if not (np.isfinite(step.real) and np.isfinite(step.imag)):
+            failed = True
+            break
+        z = z - step
+        if floor or abs(step) <= tol * (1.0 + abs(z)):
+            stopped = True
+            break
+    f, s = _delta(c0, c1, P, D, A, taus, z)
+    res = abs(f)
+    conv = (
+        stopped
+        and not failed
+        and np.isfinite(z.real)
+        and np.isfinite(z.imag)
+        and res <= 1e-8 * s
+    )
+    return z, res, conv, it
+
+
+@numba.njit(**_JIT)
 def newton_flat(c0, c1, P, D, A, taus, lam0, tol, maxiter, floor_ulps):
     """Newton's method on Δ, one start per equation (``newton_polish_flat``).
 
@@ -105,42 +143,15 @@ def newton_flat(c0, c1, P, D, A, taus, lam0, tol, maxiter, floor_ulps):
     lam = lam0.copy()
     res = np.empty(m)
     conv = np.zeros(m, np.bool_)
-    eps = np.finfo(np.float64).eps
     most = 0
     for i in range(m):
-        z = lam0[i]
-        stopped = False
-        failed = False
-        it = 0
-        for it in range(1, maxiter + 1):  # noqa: B007 - reported afterwards
-            f, fp, s = _delta_d(c0[i], c1[i], P[i], D[i], A[i], taus, z)
-            floor = abs(f) <= floor_ulps * eps * s
-            if fp == 0:  # numpy: f / 0 is not finite; numba would raise
-                failed = True
-                break
-            step = f / fp
-            size = abs(step)
-            limit = 10.0 * (1.0 + abs(z))
-            if size > limit:
-                step = step * (limit / size)
-            if not (np.isfinite(step.real) and np.isfinite(step.imag)):
-                failed = True
-                break
-            z = z - step
-            if floor or abs(step) <= tol * (1.0 + abs(z)):
-                stopped = True
-                break
+        z, r, ok, it = newton_one(
+            c0[i], c1[i], P[i], D[i], A[i], taus, lam0[i], tol, maxiter, floor_ulps
+        )
         most = max(most, it)
         lam[i] = z
-        f, s = _delta(c0[i], c1[i], P[i], D[i], A[i], taus, z)
-        res[i] = abs(f)
-        conv[i] = (
-            stopped
-            and not failed
-            and np.isfinite(z.real)
-            and np.isfinite(z.imag)
-            and res[i] <= 1e-8 * s
-        )
+        res[i] = r
+        conv[i] = ok
     return lam, res, conv, most
 
 

@@ -79,9 +79,10 @@ from functools import lru_cache
 import numpy as np
 
 from ..model.dde import LinearDDE
-from .characteristic import newton_polish_flat
+from .characteristic import FLOOR_ULPS, kernel_arrays, newton_polish_flat
 from .galerkin import CHUNK, DEFAULT_MODES, GalerkinOperator, galerkin_operator
 from .roots import RightmostResult, choose_rightmost, resolve_clusters, top_upper
+from .selectkernels import merge_top, polish_select, upper_top
 
 __all__ = [
     "ReducedOperator",
@@ -235,24 +236,44 @@ def reduced_eigenvalues(dde: LinearDDE, modes: int = DEFAULT_MODES) -> np.ndarra
 
 
 def galerkin_candidates(
-    dde: LinearDDE, red: ReducedOperator, k: int, out: np.ndarray | None = None
+    dde: LinearDDE,
+    red: ReducedOperator,
+    k: int,
+    out: np.ndarray | None = None,
+    *,
+    compiled: bool = True,
 ) -> np.ndarray:
     """The ``k`` rightmost Galerkin eigenvalues with Im ≥ 0 of a (flat) batch.
 
     The same selection as the reference path (:func:`delaystab.spectrum.rightmost`
     on the eigenvalues of :math:`L`): the union of the eigenvalues of :math:`T` and
     the shared eigenvalues of :math:`\\tilde B`, decreasing real part, NaN padded.
+    ``compiled`` (default): the selection runs in
+    :mod:`~delaystab.spectrum.selectkernels`; ``False``: the numpy form below, the
+    reference (same result).
     """
     ev = np.linalg.eigvals(red.assemble(dde, out=out))
+    if compiled:
+        return merge_top(upper_top(ev, k), upper_top(red.fixed[None, :], k)[0], k)
     top = top_upper(ev, k)
     fixed = top_upper(red.fixed, k)
-    both = np.concatenate([top, np.broadcast_to(fixed, top.shape)], axis=-1)
+    return _merged(top, fixed, k)
+
+
+def _merged(top: np.ndarray, fixed: np.ndarray, k: int) -> np.ndarray:
+    """The ``k`` entries of largest real part of each row of ``top`` followed by
+    the shared ``fixed`` (stable order; non-finite real parts last)."""
+    both = np.concatenate(
+        [top, np.broadcast_to(fixed, (*top.shape[:-1], fixed.size))], axis=-1
+    )
     key = np.where(np.isfinite(both.real), -both.real, np.inf)
     order = np.argsort(key, axis=-1, kind="stable")[..., :k]
     return np.take_along_axis(both, order, axis=-1)
 
 
-def _polish_chunk(part: LinearDDE, gal: np.ndarray, k: int, rtol: float):
+def _polish_chunk(
+    part: LinearDDE, gal: np.ndarray, k: int, rtol: float, *, compiled: bool = True
+):
     """Lazy Newton polish of the candidates ``gal`` (m, ncand) of a flat chunk.
 
     The first candidate is polished everywhere. Another candidate ``j`` is polished
@@ -260,7 +281,29 @@ def _polish_chunk(part: LinearDDE, gal: np.ndarray, k: int, rtol: float):
     polished root it could reach (within ``rtol * (1 + |λ_j|)`` of ``λ_j``, the
     validity test) could lie to the right of the first one's. With ``k > 1`` all
     candidates are polished (their roots are reported).
+
+    ``compiled`` (default) and ``k = 1``: the polish and the choice run in
+    :func:`~delaystab.spectrum.selectkernels.polish_select`, and only the points
+    with a possible root cluster go through the numpy form (which applies the
+    cluster rules); ``False``: the numpy form everywhere, the reference.
     """
+    if compiled and k == 1:
+        best, residual, root, flagged, cluster = polish_select(
+            np.ascontiguousarray(gal, dtype=complex),
+            *kernel_arrays(part),
+            float(rtol),
+            1e-13,
+            60,
+            FLOOR_ULPS,
+        )
+        rows = np.flatnonzero(cluster)
+        if rows.size:
+            again = _polish_chunk(part[rows], gal[rows], 1, rtol, compiled=False)
+            best[rows], residual[rows], root[rows], flagged[rows] = (
+                again[0][:, 0],
+                *again[1:],
+            )
+        return best[:, None], residual, root, flagged
     pol_root = np.full(gal.shape, np.nan + 0j)
     pol_res = np.full(gal.shape, np.inf)
     pol_conv = np.zeros(gal.shape, bool)

@@ -36,6 +36,7 @@ from .galerkin import CHUNK, DEFAULT_MODES
 from .polykernels import band_certificate, track_sweep
 from .reduced import _polish_chunk, rightmost_fast
 from .roots import RightmostResult, top_upper
+from .selectkernels import merge_top, upper_top
 
 __all__ = ["MIN_POINTS", "TRACKED", "TrackStats", "rightmost_track"]
 
@@ -73,13 +74,7 @@ def _radius(red, first: LinearDDE) -> float:
 
 def _candidates(tracked: np.ndarray, fixed: np.ndarray, ncand: int) -> np.ndarray:
     """The ``ncand`` rightmost of the tracked roots and the shared eigenvalues."""
-    top_fixed = top_upper(fixed[None, :], ncand)
-    both = np.concatenate(
-        [tracked, np.broadcast_to(top_fixed, (tracked.shape[0], ncand))], axis=-1
-    )
-    key = np.where(np.isfinite(both.real), -both.real, np.inf)
-    order = np.argsort(key, axis=-1, kind="stable")[..., :ncand]
-    return np.take_along_axis(both, order, axis=-1)
+    return merge_top(tracked, upper_top(fixed[None, :], ncand)[0], ncand)
 
 
 def rightmost_track(

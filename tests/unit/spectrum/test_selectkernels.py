@@ -1,0 +1,143 @@
+"""The compiled selection and lazy polish against their numpy forms, element by element.
+
+The kernels of :mod:`delaystab.spectrum.selectkernels` must give exactly what the
+numpy forms (``compiled=False``) give: same candidates in the same order, same
+polished roots, residuals and flags, including the points that the cluster rules
+decide (handed back to the numpy form) and candidates that are NaN.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from delaystab.model.dde import LinearDDE
+from delaystab.model.models import assisted_model
+from delaystab.model.paper import TAU_B_RANGE, TAU_E_RANGE
+from delaystab.spectrum import reduced
+from delaystab.spectrum.reduced import (
+    _merged,
+    _polish_chunk,
+    galerkin_candidates,
+    reduced_operator,
+)
+from delaystab.spectrum.rightmost import rightmost
+from delaystab.spectrum.roots import top_upper
+from delaystab.spectrum.selectkernels import merge_top, polish_select, upper_top
+
+
+def _assert_identical(a, b) -> None:
+    for x, y in zip(a, b, strict=True):
+        assert x.shape == y.shape
+        np.testing.assert_array_equal(x, y)  # NaN equals NaN here
+
+
+def _batches(seed: int, n: int):
+    """Seeded batches over the paper's delays, gains in and around the quadrant."""
+    rng = np.random.default_rng(seed)
+    for _ in range(n):
+        m = int(rng.integers(1, 200))
+        tb, te = rng.uniform(*TAU_B_RANGE), rng.uniform(*TAU_E_RANGE)
+        kpb, kdb = rng.uniform(1.0, 4.0), rng.uniform(0.2, 1.8)
+        kpe = rng.uniform(-200.0, 0.6 * 60 / te**2, m)
+        kde = rng.uniform(-300.0, np.pi / 2 * 60 / te, m)
+        yield assisted_model(kpb, kdb, tb, kpe, kde, te).ravel()
+
+
+@pytest.mark.parametrize("ncand", [1, 4, 8])
+def test_candidates_equal_the_numpy_selection(ncand):
+    for dde in _batches(5, 25):
+        red = reduced_operator(dde.delays, 14)
+        a = galerkin_candidates(dde, red, ncand)
+        b = galerkin_candidates(dde, red, ncand, compiled=False)
+        np.testing.assert_array_equal(a, b)
+
+
+def test_selection_rules_on_ties_nan_and_infinities():
+    rng = np.random.default_rng(3)
+    vals = np.array([1.0, 1.0, -2.0, 0.5, np.nan, np.inf, -np.inf, 0.0])
+    ev = rng.choice(vals, (400, 9)) + 1j * rng.choice(
+        [-1.0, 0.0, 2.0, np.nan], (400, 9)
+    )
+    for k in (1, 3, 12):
+        np.testing.assert_array_equal(upper_top(ev, k), top_upper(ev, k))
+        fixed = top_upper(ev[0], k)
+        np.testing.assert_array_equal(
+            merge_top(top_upper(ev, k), fixed, k), _merged(top_upper(ev, k), fixed, k)
+        )
+
+
+@pytest.mark.parametrize("ncand", [4, 8])
+def test_polish_equals_the_numpy_form_on_random_batches(ncand):
+    n = 0
+    for dde in _batches(20261218, 40):
+        red = reduced_operator(dde.delays, 14)
+        gal = galerkin_candidates(dde, red, ncand)
+        _assert_identical(
+            _polish_chunk(dde, gal, 1, 1e-2),
+            _polish_chunk(dde, gal, 1, 1e-2, compiled=False),
+        )
+        n += dde.size
+    assert n > 3000
+
+
+def test_polish_with_missing_and_spurious_candidates():
+    """NaN candidates are skipped, far-off starts are not valid (flagged)."""
+    rng = np.random.default_rng(8)
+    dde = assisted_model(2.13, 0.69, 0.2, rng.uniform(0, 1500, 300), 80.0, 0.1).ravel()
+    gal = galerkin_candidates(dde, reduced_operator(dde.delays, 14), 4)
+    gal = gal.copy()
+    gal[:40, 0] = np.nan
+    gal[40:80, 0] += 5.0 + 3.0j  # spurious first candidate
+    gal[80:100] = np.nan  # none at all
+    a = _polish_chunk(dde, gal, 1, 1e-2)
+    _assert_identical(a, _polish_chunk(dde, gal, 1, 1e-2, compiled=False))
+    assert a[3][40:100].all()  # flagged
+    assert np.isinf(a[1][80:100]).all()
+
+
+def test_cluster_points_are_decided_by_the_numpy_rules(monkeypatch):
+    """P1's triple cluster (the design issue's trap): the kernel marks it, the
+    numpy form resolves it, and the result is the reference's rightmost member."""
+    kpe, kde = 42.16224, -159.29653
+    dde = assisted_model(
+        1.8, 1.0, 0.2, np.array([kpe, 300.0]), np.array([kde, 50]), 0.1
+    )
+    gal = galerkin_candidates(dde, reduced_operator(dde.delays, 14), 4)
+    *_, cluster = polish_select(
+        gal, *reduced.kernel_arrays(dde), 1e-2, 1e-13, 60, reduced.FLOOR_ULPS
+    )
+    assert cluster.tolist() == [True, False]
+    calls = []
+    numpy_form = reduced._polish_chunk
+
+    def spy(part, g, k, rtol, *, compiled=True):
+        calls.append((part.size, compiled))
+        return numpy_form(part, g, k, rtol, compiled=compiled)
+
+    monkeypatch.setattr(reduced, "_polish_chunk", spy)
+    a = spy(dde, gal, 1, 1e-2)
+    assert calls == [(2, True), (1, False)]  # only the cluster point again
+    _assert_identical(a, numpy_form(dde, gal, 1, 1e-2, compiled=False))
+    ref = rightmost(dde[:1], method="eig")  # the rightmost member
+    assert abs(a[2][0] - ref.root[0]) < 1e-7 and not a[3][0]
+
+
+def test_neutral_equations_with_three_delays():
+    rng = np.random.default_rng(13)
+    m = 150
+    dde = LinearDDE(
+        c0=rng.uniform(-5, 5, m),
+        c1=rng.uniform(-2, 2, m),
+        delays=(0.1, 0.25, 0.4),
+        P=rng.uniform(-3, 3, (m, 3)),
+        D=rng.uniform(-1, 1, (m, 3)),
+        A=rng.uniform(-0.3, 0.3, (m, 3)),
+    )
+    red = reduced_operator(dde.delays, 10)
+    gal = galerkin_candidates(dde, red, 4)
+    np.testing.assert_array_equal(gal, galerkin_candidates(dde, red, 4, compiled=False))
+    _assert_identical(
+        _polish_chunk(dde, gal, 1, 1e-2),
+        _polish_chunk(dde, gal, 1, 1e-2, compiled=False),
+    )
