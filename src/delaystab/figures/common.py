@@ -32,10 +32,15 @@ def save(fig, outputs: Sequence[str], dpi: int) -> None:
 
     Every figure is laid out by matplotlib's constrained layout, which keeps its
     labels inside the figure; ``bbox_inches="tight"`` would draw it twice per
-    file (about 40 % of a figure job) to find the same bounding box.
+    file (about 40 % of a figure job) to find the same bounding box. The layout
+    is computed once, by the first file: the others keep its positions (they are
+    in figure units, the same for every format), since the layout costs about as
+    much as drawing.
     """
-    for out in outputs:
+    for n, out in enumerate(outputs):
         fmt = Path(out).suffix.lstrip(".")
+        if n == 1 and fig.get_layout_engine() is not None:
+            fig.set_layout_engine("none")
         with atomic_path(out) as tmp:
             fig.savefig(
                 tmp,

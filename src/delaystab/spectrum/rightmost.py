@@ -5,7 +5,8 @@ The pipeline per chunk of equations is
 1. assemble the Galerkin matrices :math:`L` (eq. 16) by broadcasting,
 2. one stacked eigenvalue call,
 3. Newton-polish the few rightmost Galerkin eigenvalues on the exact characteristic
-   function :math:`\\Delta`,
+   function :math:`\\Delta` (the iteration of
+   :func:`~delaystab.spectrum.characteristic.newton_polish`, compiled),
 4. keep, per equation, the rightmost polished root whose Newton iteration converged
    near its Galerkin start; flag the equation where the rightmost Galerkin eigenvalue
    did not survive (a spurious root, Kandala et al. 2020) or polishing failed.
@@ -29,7 +30,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..model.dde import LinearDDE
-from .characteristic import newton_polish
+from .characteristic import newton_polish_flat
 from .galerkin import DEFAULT_MODES, galerkin_eigenvalues, galerkin_operator
 from .reduced import rightmost_fast
 from .rootcount import count_roots_right_of
@@ -120,13 +121,30 @@ def rightmost(
             essential,
             modes,
         )
-    pol = newton_polish(dde, np.nan_to_num(gal, nan=0.0))
-    args = (gal, pol.root, pol.residual, pol.converged, True, k, rtol)
+    root, res, conv = _polish_each(dde, np.nan_to_num(gal, nan=0.0))
+    args = (gal, root, res, conv, True, k, rtol)
     roots_sorted, residual, root, flagged = resolve_clusters(
         dde, *args, choose_rightmost(*args)
     )
     return RightmostResult(
         gal[..., :k], roots_sorted, residual, root, flagged, essential, modes
+    )
+
+
+def _polish_each(dde: LinearDDE, starts: np.ndarray):
+    """Newton on Δ from every start (shape ``dde.shape + (c,)``): the iteration of
+    :func:`~delaystab.spectrum.characteristic.newton_polish`, run start by start
+    in its compiled form (:func:`~delaystab.spectrum.characteristic.
+    newton_polish_flat`), so that a start that does not converge costs its own
+    iterations only. Returns the roots, residuals and convergence flags."""
+    flat = dde.ravel()
+    c = starts.shape[-1]
+    pr = newton_polish_flat(flat[np.repeat(np.arange(flat.size), c)], starts.ravel())
+    shape = starts.shape
+    return (
+        pr.root.reshape(shape),
+        pr.residual.reshape(shape),
+        pr.converged.reshape(shape),
     )
 
 
