@@ -1,5 +1,6 @@
-"""Delay and gain margins against fine scans of the stability (independent path:
-the rightmost root of the Galerkin engine with the argument-principle count)."""
+"""Delay and gain margins against fine scans of the stability (independent paths:
+the argument-principle count on the exact Δ along the delay scans, the rightmost
+root of the Galerkin engine along the gain scans and in every bisection)."""
 
 from __future__ import annotations
 
@@ -19,6 +20,16 @@ def _stable(kpb, kdb, tb, te, kpe, kde) -> np.ndarray:
     """Stability along a batch (one parameter varied), from the rightmost root."""
     dde = assisted_model(kpb, kdb, tb, kpe, kde, te)
     return np.asarray(rightmost(dde).stable)
+
+
+def _stable_by_count(kpb, kdb, tb, te, kpe, kde) -> bool:
+    """Stability of one point from the argument principle on the exact Δ (no root
+    right of 0); the rightmost root where the count cannot decide (a root on the
+    axis). One delay per call, so no Galerkin operator is built per scanned delay
+    (what made the delay scans slow)."""
+    dde = assisted_model(kpb, kdb, tb, kpe, kde, te)
+    n = int(count_roots_right_of(dde))
+    return n == 0 if n >= 0 else bool(_stable(kpb, kdb, tb, te, kpe, kde))
 
 
 def _change(pred, lo: float, hi: float) -> float:
@@ -62,7 +73,7 @@ def _check_point(kpb, kdb, tb, te, kpe, kde, n=4001):
     m = margins(kpb, kdb, tb, te, kpe, kde, tau_max=TAU_MAX, gain_max=GAIN_MAX)
     taus = np.linspace(1e-3, TAU_MAX, n)
     exp = _scan_interval(
-        lambda t: np.array([_stable(kpb, kdb, tb, x, kpe, kde) for x in t]),
+        lambda t: np.array([_stable_by_count(kpb, kdb, tb, x, kpe, kde) for x in t]),
         lambda x: bool(_stable(kpb, kdb, tb, x, kpe, kde)),
         taus,
         te,
@@ -70,7 +81,7 @@ def _check_point(kpb, kdb, tb, te, kpe, kde, n=4001):
     _check(exp[0], m.tau_e.lower, 1e-6)
     _check(exp[1], m.tau_e.upper, 1e-6)
     exp = _scan_interval(
-        lambda t: np.array([_stable(kpb, kdb, x, te, kpe, kde) for x in t]),
+        lambda t: np.array([_stable_by_count(kpb, kdb, x, te, kpe, kde) for x in t]),
         lambda x: bool(_stable(kpb, kdb, x, te, kpe, kde)),
         taus,
         tb,
