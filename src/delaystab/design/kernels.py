@@ -176,13 +176,8 @@ def active_equations(c0, c1, P, D, A, taus, tau, x, y, sigma, omegas, real, pair
         for n in range(count):
             lead = n * y * math.pow(t, n - 1) if n else 0.0
             d = R[n, 0] - ((x + y * z) * math.pow(t, n) + lead) * e
-            if j < 0:
-                out[pos] = d.real
-                pos += 1
-            else:
-                out[pos] = d.real
-                out[pos + count] = d.imag
-                pos += 1
-        if j >= 0:
-            pos += count
+            out[pos + n] = d.real
+            if j >= 0:  # a pair: its imaginary parts follow its real parts
+                out[pos + count + n] = d.imag
+        pos += count if j < 0 else 2 * count
     return out

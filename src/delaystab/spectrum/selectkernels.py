@@ -151,7 +151,7 @@ def polish_select(gal, c0, c1, P, D, A, taus, rtol, tol, maxiter, floor_ulps):
                 best = j
                 score = pol[j].real
         flagged[i] = not valid[0]
-        if score == -np.inf and not valid[best]:  # no valid candidate
+        if score == -np.inf:  # no valid candidate (valid roots are finite)
             root_out[i] = gal[i, 0]
             residual[i] = np.inf
         else:

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from delaystab.design.kernels import real_pair_trace
+from delaystab.design.multiple import ActiveSet, _equations, _equations_numpy
 from delaystab.design.structure import (
     derivatives,
     derivatives_numpy,
@@ -90,3 +91,28 @@ def test_real_pair_trace_equals_the_numpy_continuation():
         assert np.all(np.abs(d) < 1e-8 * (1 + abs(kpe) + abs(kde)))
     if n < sigmas.size:  # where the trace stops, the numpy form fails too
         assert real_pair_point(plane, float(sigmas[n]), omega) is None
+
+
+def test_compiled_active_set_residuals_equal_the_numpy_form():
+    """``multiple._equations`` (one kernel call) against ``_equations_numpy``
+    (built from ``ExoPlane.derivatives``), element by element, for every kind of
+    active set the solves use."""
+    rng = np.random.default_rng(5)
+    sets = [
+        ActiveSet(3, ()),
+        ActiveSet(2, (), ("Kde",)),
+        ActiveSet(1, (1,)),
+        ActiveSet(0, (2,)),
+        ActiveSet(1, (1, 1)),
+    ]
+    for _ in range(40):
+        plane = exo_plane(
+            rng.uniform(1, 4), rng.uniform(0.2, 2), rng.uniform(0.07, 0.26), 0.1
+        )
+        for s in sets:
+            omegas = tuple(rng.uniform(0.1, 10.0, len(s.pairs)))
+            args = (rng.uniform(0, 1500), rng.uniform(0, 300), rng.uniform(-3, 0.5))
+            a = _equations(plane, *args, omegas, s)
+            b = _equations_numpy(plane, *args, omegas, s)
+            assert a.shape == (s.real + 2 * sum(s.pairs),)
+            np.testing.assert_array_equal(a, b)
