@@ -4,12 +4,15 @@ PYTHON ?= python3
 VENV   ?= .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
+KSTAMP := $(VENV)/.kernels
+KERNEL_SOURCES := $(wildcard src/delaystab/spectrum/*kernels.py src/delaystab/design/kernels.py \
+	src/delaystab/*/native.py src/delaystab/native/*.py)
 JOBS   ?= 2
 
 .PHONY: setup reproduce report test test-fast test-slurm test-slurm-demo lint format bench \
 	clean-results
 
-setup: $(STAMP)
+setup: $(STAMP) $(KSTAMP)
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -17,18 +20,27 @@ $(STAMP): pyproject.toml
 	$(BIN)/python -m pip install --quiet -e '.[test,slurm]'
 	touch $(STAMP)
 
-reproduce: $(STAMP)
+# The numba kernels compiled ahead of time for this machine (about 20 s): every
+# process then starts without numba. Without a C compiler the build fails and the
+# numba kernels run instead (`python -m delaystab kernels` says which). The build
+# itself runs on the numba kernels.
+$(KSTAMP): $(STAMP) $(KERNEL_SOURCES)
+	DELAYSTAB_KERNELS=jit $(BIN)/python -m delaystab kernels --build || \
+		echo "warning: kernels not compiled; the numba kernels will run" >&2
+	touch $(KSTAMP)
+
+reproduce: setup
 	$(BIN)/snakemake -j$(JOBS)
 
-report: $(STAMP)
+report: setup
 	$(BIN)/snakemake --report results/report.html
 
 # the suite runs on $(JOBS) worker processes (pytest-xdist; it is CPU-bound: 7.5 min
 # on the 2-core machine, slow tests and three tiny workflow runs included)
-test: $(STAMP) lint
+test: setup lint
 	MPLBACKEND=Agg $(BIN)/python -m pytest -n $(JOBS) --dist worksteal
 
-test-fast: $(STAMP)
+test-fast: setup
 	MPLBACKEND=Agg $(BIN)/python -m pytest -m "not slow"
 
 SMK := Snakefile $(wildcard workflow/rules/*.smk)
@@ -45,7 +57,7 @@ format: $(STAMP)
 	$(BIN)/ruff format src tests scripts
 	$(BIN)/snakefmt $(SMK)
 
-bench: $(STAMP)
+bench: setup
 	$(BIN)/python -m delaystab bench
 
 clean-results:
@@ -53,9 +65,9 @@ clean-results:
 
 # End-to-end test on a real single-node SLURM (needs root and apt; see
 # tests/cluster/README.md).
-test-slurm: $(STAMP)
+test-slurm: setup
 	bash tests/cluster/run_slurm_test.sh
 
 # Same harness against tests/cluster/demo/ (a self-contained smoke test).
-test-slurm-demo: $(STAMP)
+test-slurm-demo: setup
 	bash tests/cluster/run_slurm_test.sh --demo

@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..geometry.regions import WINDOWS
+from ..geometry.axes import WINDOWS
 from ..spectrum.rightmost import METHODS
 from ..workflow.schema import default
 

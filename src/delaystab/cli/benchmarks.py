@@ -26,6 +26,9 @@ def _bench(args: argparse.Namespace) -> int:
     )
     if not args.skip_tau_e_max:
         out.update(benchmark_tau_e_max())
+    from ..spectrum.native import STATUS
+
+    out["kernels"] = "compiled (ahead of time)" if STATUS.compiled else "numba JIT"
     width = max(len(k) for k in out)
     emit(args, out, "\n".join(f"{k:>{width}}: {v}" for k, v in out.items()))
     return 0

@@ -8,7 +8,6 @@ from ..geometry.regions import exoskeleton_region
 from ..geometry.tau_e_max import TAU_SCAN_MIN, tau_e_max
 from ..store.atomic import write_netcdf
 from ..store.registry import AREA_UNITS
-from ..study.boundaries import region_dataset
 from ..workflow.schema import default
 from .args import (
     UsageError,
@@ -104,6 +103,8 @@ def _boundary(args: argparse.Namespace) -> int:
     r = exoskeleton_region(
         args.kpb, args.kdb, args.tau_b, args.tau_e, window=args.window
     )
+    from ..study.boundaries import region_dataset  # xarray: on first use
+
     ds = region_dataset(
         r,
         model="assisted (Sharafi & Uchida 2023, eq. 27)",

@@ -10,8 +10,8 @@ import numpy as np
 from ..model.models import assisted_model, reflex_model
 from ..model.paper import REFLEX_POINTS
 from ..spectrum.rightmost import rightmost, verify
-from ..store.atomic import write_netcdf
-from ..study.charts import exoskeleton_chart
+from ..store.netcdf import write_fields
+from ..study.chart_fields import exoskeleton_chart_fields
 from ..study.tables import convergence_rows, table1
 from .args import (
     MAX_EXO_GAIN,
@@ -117,7 +117,8 @@ def _chart(args: argparse.Namespace) -> int:
     for name, axis in (("--kpe", args.kpe), ("--kde", args.kde)):
         if np.max(np.abs(axis)) > MAX_EXO_GAIN:
             raise UsageError(f"{name}: gains must be within +-{MAX_EXO_GAIN:g}")
-    ds = exoskeleton_chart(
+    # plain fields written by h5netcdf: the command imports no xarray or pandas
+    fields = exoskeleton_chart_fields(
         args.kpb,
         args.kdb,
         args.tau_b,
@@ -127,17 +128,13 @@ def _chart(args: argparse.Namespace) -> int:
         modes=args.modes,
         method=args.method,
     )
-    write_netcdf(ds, args.out)
-    stable = float((ds.spectral_abscissa < 0).mean())
+    write_fields(fields, args.out)
+    alpha = fields.data_vars["spectral_abscissa"][1]
+    stable = float((alpha < 0).mean())
     emit(
         args,
-        {
-            "out": str(args.out),
-            "points": int(ds.spectral_abscissa.size),
-            "stable_fraction": stable,
-        },
-        f"wrote {args.out}: {ds.spectral_abscissa.size} points, "
-        f"{100 * stable:.1f} % stable",
+        {"out": str(args.out), "points": int(alpha.size), "stable_fraction": stable},
+        f"wrote {args.out}: {alpha.size} points, {100 * stable:.1f} % stable",
     )
     return 0
 

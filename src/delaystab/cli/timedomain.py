@@ -14,7 +14,6 @@ import numpy as np
 
 from ..spectrum.rightmost import missed_roots, rightmost
 from ..store.atomic import write_netcdf
-from ..study.sway import trajectory_dataset
 from ..timedomain.basin import BASIN_STATUS, DECIDED, UNDECIDED_STATUS, recovery_basin
 from ..timedomain.model import GRAVITY_MODELS, VELOCITY_MODELS, Gains, NonlinearModel
 from ..timedomain.recovery import (
@@ -125,6 +124,8 @@ def _json_list(a: np.ndarray) -> list:
 
 
 def _simulate(args: argparse.Namespace) -> int:
+    from ..study.sway import trajectory_dataset  # xarray: on first use
+
     model, gains = _model(args)
     horizon_ok = args.window < args.t_end
     crit = Criteria(

@@ -15,7 +15,17 @@ import numpy as np
 from ..model.models import BodyConstants, PendulumParameters
 from ..store.registry import VARIABLES
 
-__all__ = ["GainAxes", "exoskeleton_scale", "pendulum_scale", "reflex_scale"]
+#: Names of the gain windows: the first quadrant (both gains >= 0, the paper's
+#: Fig. 7) or the whole plane.
+WINDOWS = ("first-quadrant", "plane")
+
+__all__ = [
+    "WINDOWS",
+    "GainAxes",
+    "exoskeleton_scale",
+    "pendulum_scale",
+    "reflex_scale",
+]
 
 
 def _units(names: tuple[str, str]) -> tuple[str, str]:

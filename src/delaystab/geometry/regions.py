@@ -27,7 +27,7 @@ from shapely.geometry import MultiPolygon, Polygon, box
 from ..model.dde import LinearDDE
 from ..model.models import BodyConstants, assisted_model
 from .arrangement import Pass, run_pass
-from .axes import GainAxes, exoskeleton_scale
+from .axes import WINDOWS, GainAxes, exoskeleton_scale
 from .dsubdivision import BoundaryCurves, branch_points, line_position
 
 __all__ = [
@@ -39,9 +39,6 @@ __all__ = [
     "stable_region",
 ]
 
-#: Names of the gain windows: the first quadrant (both gains >= 0, the paper's
-#: Fig. 7) or the whole plane.
-WINDOWS = ("first-quadrant", "plane")
 
 #: Chord tolerance of the passes that locate the stable set before the fine ones.
 COARSE_CHORD_TOL = 1e-4

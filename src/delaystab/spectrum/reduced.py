@@ -81,8 +81,8 @@ import numpy as np
 from ..model.dde import LinearDDE
 from .characteristic import FLOOR_ULPS, kernel_arrays, newton_polish_flat
 from .galerkin import CHUNK, DEFAULT_MODES, GalerkinOperator, galerkin_operator
+from .native import merge_top, polish_select, upper_top
 from .roots import RightmostResult, choose_rightmost, resolve_clusters, top_upper
-from .selectkernels import merge_top, polish_select, upper_top
 
 __all__ = [
     "ReducedOperator",

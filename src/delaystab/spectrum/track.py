@@ -33,10 +33,9 @@ import numpy as np
 from ..model.dde import LinearDDE
 from .charpoly import charpoly, poly_basis
 from .galerkin import CHUNK, DEFAULT_MODES
-from .polykernels import band_certificate, track_sweep
+from .native import band_certificate, merge_top, track_sweep, upper_top
 from .reduced import _polish_chunk, rightmost_fast
 from .roots import RightmostResult, top_upper
-from .selectkernels import merge_top, upper_top
 
 __all__ = ["MIN_POINTS", "TRACKED", "TrackStats", "rightmost_track"]
 

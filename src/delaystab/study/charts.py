@@ -24,9 +24,13 @@ from ..model.dde import LinearDDE
 from ..model.models import BodyConstants, assisted_model, pendulum_pda, reflex_model
 from ..spectrum.galerkin import DEFAULT_MODES
 from ..spectrum.rightmost import rightmost
-from ..spectrum.roots import RightmostResult
 from ..store.provenance import provenance_attrs
-from ..store.registry import attrs, axis_attrs
+from ..store.registry import axis_attrs
+from .chart_fields import (
+    exoskeleton_chart_fields,
+    gain_coords,
+    root_variables,
+)
 
 __all__ = [
     "exoskeleton_chart",
@@ -37,25 +41,6 @@ __all__ = [
 ]
 
 Model = Callable[[np.ndarray, np.ndarray], LinearDDE]
-
-
-def root_variables(res: RightmostResult, dims: tuple[str, str]) -> dict:
-    """The rightmost-root variables of a chart dataset, with CF attributes.
-
-    ``spectral_abscissa`` (1/s), ``frequency`` (rad/s), ``residual`` (1/s²) and
-    ``flagged`` (spurious top Galerkin eigenvalue) over ``dims``.
-    """
-    return {
-        "spectral_abscissa": (dims, res.spectral_abscissa, attrs("spectral_abscissa")),
-        "frequency": (dims, res.frequency, attrs("frequency")),
-        "residual": (dims, res.residual, attrs("residual")),
-        "flagged": (dims, res.flagged.astype(np.int8), attrs("flagged")),
-    }
-
-
-def _gain_coords(axes: GainAxes, x: np.ndarray, y: np.ndarray) -> dict:
-    xn, yn = axes.names
-    return {xn: (xn, x, attrs(xn)), yn: (yn, y, attrs(yn))}
 
 
 def exoskeleton_chart(
@@ -94,39 +79,17 @@ def exoskeleton_chart(
         Dims ``Kpe``, ``Kde``; variables ``spectral_abscissa`` (1/s), ``frequency``
         (rad/s), ``residual`` and ``flagged``.
     """
-    c = constants or BodyConstants()
-    kpe = np.asarray(Kpe, float)
-    kde = np.asarray(Kde, float)
-    P, D = np.meshgrid(kpe, kde, indexing="ij")
-    dde = assisted_model(Kpb_bar, Kdb_bar, tau_b, P, D, tau_e, c)
-    res = rightmost(dde, modes, method=method)
-    axes = exoskeleton_scale(c)
-    return xr.Dataset(
-        root_variables(res, axes.names),
-        coords=_gain_coords(axes, kpe, kde),
-        attrs={
-            "title": "Stability chart of the exoskeleton-assisted balance model",
-            "model": "assisted (Sharafi & Uchida 2023, eq. 27)",
-            "Kpb_bar": float(Kpb_bar),
-            "Kdb_bar": float(Kdb_bar),
-            "tau_b": float(tau_b),
-            "tau_e": float(tau_e),
-            **_constants_attrs(c),
-            "Conventions": "CF-1.10",
-            "rightmost_method": method,
-            **provenance_attrs(modes=modes, what="exoskeleton_chart"),
-        },
-    )
-
-
-def _constants_attrs(c: BodyConstants) -> dict[str, float]:
-    return {
-        "mass": c.mass,
-        "length": c.length,
-        "inertia": c.inertia,
-        "gravity": c.gravity,
-        "torque_scale": c.torque_scale,
-    }
+    return exoskeleton_chart_fields(
+        Kpb_bar,
+        Kdb_bar,
+        tau_b,
+        tau_e,
+        Kpe,
+        Kde,
+        modes=modes,
+        constants=constants,
+        method=method,
+    ).to_xarray()
 
 
 def _chart_dataset(
@@ -161,7 +124,7 @@ def _chart_dataset(
             )
     return xr.Dataset(
         {**root_variables(res, dims), **curve_vars},
-        coords=_gain_coords(axes, x, y),
+        coords=gain_coords(axes, x, y),
         attrs={
             "chart": name,
             **extra,
