@@ -37,6 +37,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from types import SimpleNamespace
+from typing import Any
 
 import numpy as np
 
@@ -130,28 +131,33 @@ def _converter(token: str, where: str) -> Callable:
     base, bracket, dims = token.replace(" ", "").partition("[")
     if not bracket:
         return _SCALARS[base]
-    dtype, ndim = _DTYPES[base], dims.count(",") + 1
+    dtype, ndim = np.dtype(_DTYPES[base]), dims.count(",") + 1
 
     def convert(x):
+        # the common case first: already what the compiled code reads
+        if (
+            type(x) is np.ndarray
+            and (x.dtype is dtype or x.dtype == dtype)
+            and x.ndim == ndim
+            and x.flags.c_contiguous
+        ):
+            return x
         return _as_array(x, dtype, ndim, where)
 
     return convert
 
 
 def _checked(fn: Callable, export: Export) -> Callable:
-    """``fn`` behind argument conversion and checks (see module docstring)."""
-    convs = tuple(
-        _converter(t, f"{export.name}() argument {i}")
-        for i, t in enumerate(export.args)
-    )
-    n = len(convs)
-
-    def call(*args):
-        if len(args) != n:
-            raise TypeError(f"{export.name}() takes {n} arguments, got {len(args)}")
-        return fn(*[c(a) for c, a in zip(convs, args, strict=True)])
-
-    call.__name__ = call.__qualname__ = export.name
+    """``fn`` behind argument conversion and checks (see module docstring): a
+    function of exactly the export's arguments (generated, so that a call costs
+    one conversion per argument and nothing else)."""
+    space: dict[str, Any] = {"fn": fn}
+    for i, t in enumerate(export.args):
+        space[f"c{i}"] = _converter(t, f"{export.name}() argument {i}")
+    names = ", ".join(f"a{i}" for i in range(len(export.args)))
+    calls = ", ".join(f"c{i}(a{i})" for i in range(len(export.args)))
+    exec(f"def {export.name}({names}):\n    return fn({calls})\n", space)
+    call = space[export.name]
     call.__doc__ = f"Compiled form of {export.module}.{export.name}."
     return call
 

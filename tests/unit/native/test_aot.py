@@ -119,7 +119,7 @@ def test_the_wrapper_checks_what_the_compiled_code_cannot():
         upper_top(ev[0], 2)
     with pytest.raises(TypeError, match="cannot take a complex128 array as float64"):
         spectrum_native.counts_right(ev, np.zeros(6))
-    with pytest.raises(TypeError, match="takes 2 arguments, got 1"):
+    with pytest.raises(TypeError, match=r"upper_top\(\) missing 1 required"):
         upper_top(ev)
     with pytest.raises(TypeError):
         upper_top(ev, 2.5)  # no silent truncation of an integer argument
