@@ -18,8 +18,10 @@ exoskeleton delay τ_e. For each combination a job computes
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from concurrent.futures import ThreadPoolExecutor
+import multiprocessing
+from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
+from functools import partial
 from typing import Any
 
 import numpy as np
@@ -135,6 +137,15 @@ def compute_combination(
     )
 
 
+def _pin_blas() -> None:
+    """A worker process's initializer: BLAS on one thread."""
+    threadpool_limits(limits=1)
+
+
+def _one(tb_te: tuple[float, float], Kpb_bar: float, Kdb_bar: float, kwargs):
+    return compute_combination(Kpb_bar, Kdb_bar, tb_te[0], tb_te[1], **kwargs)
+
+
 def compute_chunk(
     Kpb_bar: float,
     Kdb_bar: float,
@@ -145,17 +156,23 @@ def compute_chunk(
 ) -> list[ComboResult]:
     """:func:`compute_combination` for every (τ_b, τ_e) of a chunk.
 
-    ``threads`` worker threads share the combinations; BLAS is pinned to one thread
-    per worker, so the numbers do not depend on ``threads`` (bit for bit).
+    ``threads`` worker processes (forked where the platform allows) share the
+    combinations: the compiled kernels (:mod:`delaystab.native`) hold the GIL, and
+    the design's searches are Python, so threads would not run in parallel. BLAS
+    is pinned to one thread per worker, so the numbers do not depend on
+    ``threads`` (bit for bit).
     """
-
-    def one(tb_te: tuple[float, float]) -> ComboResult:
-        return compute_combination(Kpb_bar, Kdb_bar, tb_te[0], tb_te[1], **kwargs)
-
+    one = partial(_one, Kpb_bar=Kpb_bar, Kdb_bar=Kdb_bar, kwargs=kwargs)
     with threadpool_limits(limits=1):
-        if threads <= 1 or len(combos) == 1:
+        if threads <= 1 or len(combos) <= 1:
             return [one(tt) for tt in combos]
-        with ThreadPoolExecutor(max_workers=threads) as pool:
+        methods = multiprocessing.get_all_start_methods()
+        context = multiprocessing.get_context("fork" if "fork" in methods else None)
+        with ProcessPoolExecutor(
+            max_workers=min(threads, len(combos)),
+            mp_context=context,
+            initializer=_pin_blas,
+        ) as pool:
             return list(pool.map(one, combos))
 
 
