@@ -17,8 +17,8 @@ exoskeleton delay τ_e. For each combination a job computes
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
 import multiprocessing
+from collections.abc import Mapping, Sequence
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
 from functools import partial
