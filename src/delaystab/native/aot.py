@@ -258,7 +258,10 @@ class KernelSet:
         ``.status`` says which. ``ENV=aot`` and no valid build: a RuntimeError."""
         st = self.status()
         if not st.compiled and kernel_mode() == "aot":
-            raise RuntimeError(f"{ENV}=aot but {self.extension}: {st.reason}")
+            raise RuntimeError(
+                f"{ENV}=aot but {self.extension}: {st.reason} (build with "
+                f"{ENV}=jit python -m delaystab kernels --build)"
+            )
         funcs = {}
         if st.compiled:
             try:
