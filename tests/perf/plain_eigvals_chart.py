@@ -19,13 +19,20 @@ import xarray as xr
 from delaystab.model.models import BodyConstants, assisted_model
 from delaystab.spectrum.galerkin import galerkin_eigenvalues
 
-kpe = np.linspace(0, 1500, 300)
-kde = np.linspace(0, 300, 300)
-P, D = np.meshgrid(kpe, kde, indexing="ij")
-dde = assisted_model(2.13, 0.69, 0.2, P, D, 0.1, BodyConstants())
-alpha = galerkin_eigenvalues(dde, 14)[..., 0].real
-ds = xr.Dataset(
-    {"spectral_abscissa": (("Kpe", "Kde"), alpha)}, coords={"Kpe": kpe, "Kde": kde}
-)
-ds.to_netcdf(sys.argv[1] if len(sys.argv) > 1 else "plain.nc", engine="h5netcdf")
-print(f"{np.mean(alpha < 0):.4f} of the points stable")
+
+def main(out: str) -> None:
+    """Compute the baseline chart and write it to ``out``."""
+    kpe = np.linspace(0, 1500, 300)
+    kde = np.linspace(0, 300, 300)
+    P, D = np.meshgrid(kpe, kde, indexing="ij")
+    dde = assisted_model(2.13, 0.69, 0.2, P, D, 0.1, BodyConstants())
+    alpha = galerkin_eigenvalues(dde, 14)[..., 0].real
+    ds = xr.Dataset(
+        {"spectral_abscissa": (("Kpe", "Kde"), alpha)}, coords={"Kpe": kpe, "Kde": kde}
+    )
+    ds.to_netcdf(out, engine="h5netcdf")
+    print(f"{np.mean(alpha < 0):.4f} of the points stable")
+
+
+if __name__ == "__main__":
+    main(sys.argv[1] if len(sys.argv) > 1 else "plain.nc")
