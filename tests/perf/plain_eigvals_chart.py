@@ -6,9 +6,9 @@ by one stacked :func:`numpy.linalg.eigvals` per chunk, written with xarray. Time
 it against the command (README, "Performance")::
 
     export OPENBLAS_NUM_THREADS=1
-    time python tests/perf/plain_eigvals_chart.py /tmp/plain.nc
+    time python tests/perf/plain_eigvals_chart.py plain.nc
     time python -m delaystab chart --tau-b 0.2 --kpb 2.13 --kdb 0.69 --tau-e 0.1 \\
-        --kpe 0:1500:300 --kde 0:300:300 --out /tmp/chart.nc
+        --kpe 0:1500:300 --kde 0:300:300 --out chart.nc
 """
 
 import sys

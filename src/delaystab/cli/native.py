@@ -52,7 +52,7 @@ def register(sub) -> None:
         "extension is used (it must match the kernel sources, Python, numpy and "
         "this CPU) or the numba kernels are (compiled on first use and cached). "
         "--build compiles the extensions for this machine (numba.pycc and a C "
-        "compiler; about a minute). The environment variable DELAYSTAB_KERNELS "
+        "compiler; about 20 s). The environment variable DELAYSTAB_KERNELS "
         "chooses: auto (default), jit, aot.",
     )
     p.add_argument(

@@ -31,10 +31,12 @@ import json
 import operator
 import os
 import sys
+import sysconfig
 import tempfile
 import warnings
 from collections.abc import Callable
 from dataclasses import dataclass
+from functools import lru_cache
 from pathlib import Path
 from types import SimpleNamespace
 from typing import Any
@@ -103,8 +105,10 @@ class KernelStatus:
     reason: str
 
 
+@lru_cache(maxsize=1)
 def _cpu_key() -> str:
-    """The CPU's instruction-set flags (what a build for this CPU may use)."""
+    """The CPU's instruction-set flags (what a build for this CPU may use); read
+    once per process."""
     try:
         with open("/proc/cpuinfo", encoding="ascii", errors="replace") as fh:
             for line in fh:
@@ -147,17 +151,27 @@ def _converter(token: str, where: str) -> Callable:
     return convert
 
 
-def _checked(fn: Callable, export: Export) -> Callable:
-    """``fn`` behind argument conversion and checks (see module docstring): a
-    function of exactly the export's arguments (generated, so that a call costs
-    one conversion per argument and nothing else)."""
+def _forwarder(name: str, fn: Callable, convs: tuple[Callable | None, ...]):
+    """A generated ``def name(a0, ..., an)`` that returns ``fn(c0(a0), ...)``,
+    with ``ai`` itself where ``ci`` is None: exactly the arguments, so that a
+    call costs nothing beyond the conversions."""
     space: dict[str, Any] = {"fn": fn}
-    for i, t in enumerate(export.args):
-        space[f"c{i}"] = _converter(t, f"{export.name}() argument {i}")
-    names = ", ".join(f"a{i}" for i in range(len(export.args)))
-    calls = ", ".join(f"c{i}(a{i})" for i in range(len(export.args)))
-    exec(f"def {export.name}({names}):\n    return fn({calls})\n", space)
-    call = space[export.name]
+    args = []
+    for i, c in enumerate(convs):
+        space[f"c{i}"] = c
+        args.append(f"a{i}" if c is None else f"c{i}(a{i})")
+    names = ", ".join(f"a{i}" for i in range(len(convs)))
+    exec(f"def {name}({names}):\n    return fn({', '.join(args)})\n", space)
+    return space[name]
+
+
+def _checked(fn: Callable, export: Export) -> Callable:
+    """``fn`` behind argument conversion and checks (see module docstring)."""
+    convs = tuple(
+        _converter(t, f"{export.name}() argument {i}")
+        for i, t in enumerate(export.args)
+    )
+    call = _forwarder(export.name, fn, convs)
     call.__doc__ = f"Compiled form of {export.module}.{export.name}."
     return call
 
@@ -165,10 +179,7 @@ def _checked(fn: Callable, export: Export) -> Callable:
 def _entry(kernel, nargs: int):
     """A Python function of ``nargs`` arguments that returns ``kernel(...)``: the
     exported symbol, so that ``kernel`` keeps its own compile options."""
-    names = ", ".join(f"a{i}" for i in range(nargs))
-    space = {"kernel": kernel}
-    exec(f"def entry({names}):\n    return kernel({names})\n", space)
-    return space["entry"]
+    return _forwarder("entry", kernel, (None,) * nargs)
 
 
 @dataclass(frozen=True)
@@ -201,8 +212,6 @@ class KernelSet:
 
     def extension_path(self) -> Path:
         """The extension file for this Python (``<name><EXT_SUFFIX>``)."""
-        import sysconfig
-
         return Path(self.directory) / (
             self.extension + sysconfig.get_config_var("EXT_SUFFIX")
         )
@@ -256,8 +265,9 @@ class KernelSet:
     def load(self) -> SimpleNamespace:
         """Every export by name, compiled where :meth:`status` allows, else numba;
         ``.status`` says which. ``ENV=aot`` and no valid build: a RuntimeError."""
-        st = self.status()
-        if not st.compiled and kernel_mode() == "aot":
+        mode = kernel_mode()
+        st = self.status(mode)
+        if not st.compiled and mode == "aot":
             raise RuntimeError(
                 f"{ENV}=aot but {self.extension}: {st.reason} (build with "
                 f"{ENV}=jit python -m delaystab kernels --build)"
@@ -271,7 +281,7 @@ class KernelSet:
                 }
             except (ImportError, AttributeError) as exc:
                 st = KernelStatus(st.extension, st.path, False, f"import failed: {exc}")
-                if kernel_mode() == "aot":
+                if mode == "aot":
                     raise RuntimeError(f"{ENV}=aot but {st.reason}") from exc
         if not st.compiled:
             funcs = {

@@ -21,7 +21,6 @@ from ..store.provenance import provenance_attrs
 from ..store.registry import attrs
 
 __all__ = [
-    "constants_attrs",
     "exoskeleton_chart_fields",
     "gain_coords",
     "root_variables",
@@ -48,7 +47,7 @@ def gain_coords(axes: GainAxes, x: np.ndarray, y: np.ndarray) -> dict:
     return {xn: (xn, x, attrs(xn)), yn: (yn, y, attrs(yn))}
 
 
-def constants_attrs(c: BodyConstants) -> dict[str, float]:
+def _constants_attrs(c: BodyConstants) -> dict[str, float]:
     """The body constants as dataset attributes."""
     return {
         "mass": c.mass,
@@ -93,7 +92,7 @@ def exoskeleton_chart_fields(
             "Kdb_bar": float(Kdb_bar),
             "tau_b": float(tau_b),
             "tau_e": float(tau_e),
-            **constants_attrs(c),
+            **_constants_attrs(c),
             "Conventions": "CF-1.10",
             "rightmost_method": method,
             **provenance_attrs(modes=modes, what="exoskeleton_chart"),
