@@ -33,7 +33,12 @@ import numpy as np
 
 from ..spectrum.deltakernels import delta_d
 
-__all__ = ["active_equations", "delta_derivatives", "real_pair_trace"]
+__all__ = [
+    "active_equations",
+    "delta_derivatives",
+    "real_pair_trace",
+    "solve_active",
+]
 
 _JIT = {"cache": True, "nogil": True, "error_model": "numpy"}
 
@@ -181,3 +186,246 @@ def active_equations(c0, c1, P, D, A, taus, tau, x, y, sigma, omegas, real, pair
                 out[pos + count + n] = d.imag
         pos += count if j < 0 else 2 * count
     return out
+
+
+@numba.njit(**_JIT)
+def _active_system(
+    c0, c1, P, D, A, taus, tau, sx, sy, ox, oy, z, sigma, nw, real, pairs, free, F, J
+):
+    r"""Residuals ``F`` and Jacobian ``J`` of an active set at unknowns ``z``.
+
+    ``z`` = (σ if ``sigma`` is NaN, the ``nw`` ω_j, the free gains in user units);
+    ``free`` (2,) says which of (K_pe, K_de) are free (a fixed gain is 0).
+    :math:`\partial\Delta^{(n)}/\partial\sigma = \Delta^{(n+1)}`,
+    :math:`\partial\Delta^{(n)}/\partial\omega_j = i\,\Delta^{(n+1)}`,
+    :math:`\partial\Delta^{(n)}/\partial x = -t^n e^{-\lambda\tau}`,
+    :math:`\partial\Delta^{(n)}/\partial y = -(\lambda t^n + n t^{n-1})
+    e^{-\lambda\tau}`, with :math:`t = -\tau_e` and the user gains
+    :math:`K = s\,(\text{coefficient} - o)`.
+    """
+    n_s = 1 if math.isnan(sigma) else 0
+    sg = z[0] if n_s else sigma
+    pos = n_s + nw
+    kpe = 0.0
+    kde = 0.0
+    gcol_p = -1
+    gcol_d = -1
+    if free[0]:
+        kpe = z[pos]
+        gcol_p = pos
+        pos += 1
+    if free[1]:
+        kde = z[pos]
+        gcol_d = pos
+        pos += 1
+    x = kpe / sx + ox
+    y = kde / sy + oy
+    t = -tau
+    lam = np.empty(1, np.complex128)
+    size = F.shape[0]
+    for i in range(size):
+        for j in range(size):
+            J[i, j] = 0.0
+    row = 0
+    for j in range(-1, pairs.shape[0]):
+        if j < 0:
+            if real == 0:
+                continue
+            lz = complex(sg, 0.0)
+            count = real
+        else:
+            lz = complex(sg, z[n_s + j])
+            count = pairs[j]
+        lam[0] = lz
+        R = delta_derivatives(c0, c1, P, D, A, taus, lam, count)
+        e = np.exp(-lz * tau)
+        for n in range(count + 1):
+            tn = math.pow(t, n)
+            lead = n * math.pow(t, n - 1) if n else 0.0
+            d = R[n, 0] - ((x + y * lz) * tn + y * lead) * e
+            R[n, 0] = d  # Δ⁽ⁿ⁾ with the exoskeleton term
+        for n in range(count):
+            tn = math.pow(t, n)
+            lead = n * math.pow(t, n - 1) if n else 0.0
+            dx = -tn * e
+            dy = -(lz * tn + lead) * e
+            d, d1 = R[n, 0], R[n + 1, 0]
+            rows = (row + n, row + count + n) if j >= 0 else (row + n, -1)
+            for part in range(2 if j >= 0 else 1):
+                r = rows[part]
+                F[r] = d.real if part == 0 else d.imag
+                if n_s:
+                    J[r, 0] = d1.real if part == 0 else d1.imag
+                if j >= 0:  # ∂/∂ω_j = i Δ⁽ⁿ⁺¹⁾
+                    J[r, n_s + j] = -d1.imag if part == 0 else d1.real
+                if gcol_p >= 0:
+                    J[r, gcol_p] = (dx.real if part == 0 else dx.imag) / sx
+                if gcol_d >= 0:
+                    J[r, gcol_d] = (dy.real if part == 0 else dy.imag) / sy
+        row += count if j < 0 else 2 * count
+
+
+@numba.njit(**_JIT)
+def _solve_small(J, F, out):
+    """``out = J⁻¹ F`` by Gaussian elimination with partial pivoting (n ≤ 4);
+    False if ``J`` is singular to working precision."""
+    n = F.shape[0]
+    M = np.empty((n, n + 1))
+    for i in range(n):
+        for j in range(n):
+            M[i, j] = J[i, j]
+        M[i, n] = F[i]
+    for c in range(n):
+        p = c
+        for i in range(c + 1, n):
+            if abs(M[i, c]) > abs(M[p, c]):
+                p = i
+        if not (abs(M[p, c]) > 0.0) or not math.isfinite(M[p, c]):
+            return False
+        if p != c:
+            for j in range(n + 1):
+                M[c, j], M[p, j] = M[p, j], M[c, j]
+        for i in range(c + 1, n):
+            f = M[i, c] / M[c, c]
+            for j in range(c, n + 1):
+                M[i, j] -= f * M[c, j]
+    for i in range(n - 1, -1, -1):
+        s = M[i, n]
+        for j in range(i + 1, n):
+            s -= M[i, j] * out[j]
+        out[i] = s / M[i, i]
+        if not math.isfinite(out[i]):
+            return False
+    return True
+
+
+@numba.njit(**_JIT)
+def solve_active(
+    c0,
+    c1,
+    P,
+    D,
+    A,
+    taus,
+    tau,
+    sx,
+    sy,
+    ox,
+    oy,
+    z0,
+    sigma,
+    nw,
+    real,
+    pairs,
+    free,
+    maxiter,
+):
+    r"""Newton's method on a square active set (:func:`~delaystab.design.multiple.
+    refine`), with the analytic Jacobian of :func:`_active_system`.
+
+    Unknowns ``z0`` = (σ unless ``sigma`` is given (not NaN), the ``nw`` ω_j, the
+    free gains in user units; ``free`` (2,) flags K_pe, K_de). A step is halved
+    (up to 30 times) until the largest residual does not grow by more than a
+    factor 2; the iteration stops when a step is below 4 ulps of the unknowns
+    or after ``maxiter`` iterations.
+
+    Returns
+    -------
+    z : ndarray
+        The iterate of smallest residual.
+    residual : float
+        max |F| there (1/s²); +inf if the iteration broke down at the start
+        (singular Jacobian, non-finite values).
+    """
+    n = z0.shape[0]
+    z = z0.copy()
+    F = np.empty(n)
+    J = np.empty((n, n))
+    step = np.empty(n)
+    trial = np.empty(n)
+    Ft = np.empty(n)
+    Jt = np.empty((n, n))
+    _active_system(
+        c0,
+        c1,
+        P,
+        D,
+        A,
+        taus,
+        tau,
+        sx,
+        sy,
+        ox,
+        oy,
+        z,
+        sigma,
+        nw,
+        real,
+        pairs,
+        free,
+        F,
+        J,
+    )
+    res = 0.0
+    for i in range(n):
+        res = max(res, abs(F[i]))
+    if not math.isfinite(res):
+        return z, math.inf
+    best = z.copy()
+    best_res = res
+    for _ in range(maxiter):
+        if res == 0.0:
+            break
+        if not _solve_small(J, F, step):
+            break
+        lam = 1.0
+        accepted = False
+        for _h in range(30):
+            for i in range(n):
+                trial[i] = z[i] - lam * step[i]
+            _active_system(
+                c0,
+                c1,
+                P,
+                D,
+                A,
+                taus,
+                tau,
+                sx,
+                sy,
+                ox,
+                oy,
+                trial,
+                sigma,
+                nw,
+                real,
+                pairs,
+                free,
+                Ft,
+                Jt,
+            )
+            rt = 0.0
+            for i in range(n):
+                rt = max(rt, abs(Ft[i]))
+            if math.isfinite(rt) and rt <= 2.0 * res:
+                accepted = True
+                break
+            lam *= 0.5
+        if not accepted:
+            break
+        small = True
+        for i in range(n):
+            if abs(z[i] - trial[i]) > 4.0 * 2.220446049250313e-16 * abs(z[i]):
+                small = False
+            z[i] = trial[i]
+            F[i] = Ft[i]
+            for j in range(n):
+                J[i, j] = Jt[i, j]
+        res = rt
+        if res < best_res:
+            best_res = res
+            for i in range(n):
+                best[i] = z[i]
+        if small:
+            break
+    return best, best_res

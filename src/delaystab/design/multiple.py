@@ -23,7 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import root as solve
 
-from .native import active_equations
+from .native import active_equations, solve_active
 from .structure import ExoPlane, scan_roots
 
 __all__ = [
@@ -197,15 +197,71 @@ def refine(
     *,
     fix_sigma: bool = False,
 ) -> Candidate | None:
-    """Solve the active set ``s`` by Newton (MINPACK hybrd) from a nearby point.
+    """Solve the active set ``s`` by Newton's method from a nearby point.
 
     Square sets are solved in (σ, ω_j, free gains); with ``fix_sigma`` σ is held
     and a set one condition short of square is solved in the rest (a point of a
-    one-parameter family, see :mod:`~delaystab.design.valley`). ``None`` unless it
-    converges with residuals ≤ 1e-10 and every ω_j > 0.
+    one-parameter family, see :mod:`~delaystab.design.valley`). First by the
+    compiled Newton iteration with the analytic Jacobian
+    (:func:`.kernels.solve_active`); where it does not converge, by MINPACK's
+    hybrid method (:func:`_refine_hybrd`, the former sole path). ``None`` unless
+    it converges with residuals ≤ 1e-10 and every ω_j > 0.
     """
     if s.conditions != 3 - len(s.fixed) - fix_sigma:
         return None
+    free = tuple(g not in s.fixed for g in ("Kpe", "Kde"))
+    start = [v for v, f in zip((kpe, kde), free, strict=True) if f]
+    z0 = np.array([*([] if fix_sigma else [sigma]), *omegas, *start], dtype=float)
+    z, res = solve_active(
+        *plane.rest_arrays,
+        plane.tau,
+        *(float(v) for v in plane.axes.scale),
+        *(float(v) for v in plane.axes.offset),
+        z0,
+        float(sigma) if fix_sigma else float("nan"),
+        len(omegas),
+        s.real,
+        np.asarray(s.pairs, dtype=np.int64),
+        np.asarray(free, dtype=np.int64),
+        _NEWTON_ITERATIONS,
+    )
+    c = None
+    if np.isfinite(res) and res <= 1e-9:
+        c = _accepted(plane, s, sigma, z, free, len(omegas), fix_sigma)
+    return c or _refine_hybrd(plane, kpe, kde, s, sigma, omegas, fix_sigma=fix_sigma)
+
+
+#: Iterations of the compiled Newton solve before the hybrid method takes over.
+_NEWTON_ITERATIONS = 40
+
+
+def _accepted(plane, s, sigma, z, free, nw: int, fix_sigma: bool):
+    """The candidate at unknowns ``z`` if its residuals (:func:`_equations`) are
+    at most 1e-10 and every ω_j > 0, else ``None``."""
+    n_s = 0 if fix_sigma else 1
+    sg = float(sigma) if fix_sigma else float(z[0])
+    ws = np.asarray(z[n_s : n_s + nw], dtype=float)
+    gains = iter(z[n_s + nw :])
+    kpe, kde = (float(next(gains)) if f else 0.0 for f in free)
+    with np.errstate(all="ignore"):
+        res = float(np.max(np.abs(_equations(plane, kpe, kde, sg, ws, s))))
+    if not (np.isfinite(res) and res <= 1e-10 and np.all(ws > 1e-9)):
+        return None
+    roots = (complex(sg),) * (s.real > 0) + tuple(complex(sg, w) for w in ws)
+    return Candidate(kpe, kde, sg, roots, kind_name(s), res)
+
+
+def _refine_hybrd(
+    plane: ExoPlane,
+    kpe: float,
+    kde: float,
+    s: ActiveSet,
+    sigma: float,
+    omegas,
+    *,
+    fix_sigma: bool = False,
+) -> Candidate | None:
+    """:func:`refine` by MINPACK hybrd (finite-difference Jacobian, scaled gains)."""
     free = [g for g in ("Kpe", "Kde") if g not in s.fixed]
     n_s = 0 if fix_sigma else 1
     scale = np.array(

@@ -17,6 +17,7 @@ __all__ = [
     "active_equations",
     "delta_derivatives",
     "real_pair_trace",
+    "solve_active",
 ]
 
 _HERE = Path(__file__).parent
@@ -49,6 +50,12 @@ KERNELS = KernelSet(
             (*_EQ, "f8", "f8", "f8", "f8", _F1, "i8", _I1),
             _F1,
         ),
+        Export(
+            "solve_active",
+            _KERNELS,
+            (*_EQ, "f8", "f8", "f8", "f8", "f8", _F1, "f8", "i8", "i8", _I1, _I1, "i8"),
+            f"Tuple(({_F1}, f8))",
+        ),
     ),
 )
 
@@ -58,3 +65,4 @@ STATUS = _K.status
 real_pair_trace = _K.real_pair_trace
 delta_derivatives = _K.delta_derivatives
 active_equations = _K.active_equations
+solve_active = _K.solve_active

@@ -92,6 +92,11 @@ def pattern_searches(
     offs = np.linspace(-1.0, 1.0, points)
     grid_u, grid_v = (a.ravel() for a in np.meshgrid(offs, offs, indexing="ij"))
     active = np.ones(x.shape[0], bool)
+    # fx[s] is f at x[s] once the search has moved or evaluated its centre (a
+    # start's value may come from elsewhere, e.g. the margin map): its centre's
+    # stencil point (offset 0, the middle one) is then not evaluated again
+    known = np.zeros(x.shape[0], bool)
+    middle = (points * points) // 2
     for _ in range(rounds):
         idx = np.flatnonzero(active)
         if idx.size == 0:
@@ -120,8 +125,14 @@ def pattern_searches(
             score = np.asarray(worse(cu, cv, np.concatenate([thr, fx[idx]])), int)
             centre = np.repeat(score[us.size :], sizes)
             todo = (centre < 0) | (score[: us.size] <= centre)
+        starts = np.cumsum([0, *sizes[:-1]])
+        centres = starts + np.where([t[2] for t in stencils], points // 2, middle)
+        again = known[idx]
+        vals[centres[again]] = fx[idx[again]]
+        todo[centres[again]] = False
         if todo.any():
             vals[todo] = np.asarray(f(us[todo], vs[todo]))
+        known[idx] = True  # each centre is now f there, or the search moves
         at = 0
         for s, (X, Y, line) in zip(idx, stencils, strict=True):
             v = vals[at : at + X.size]

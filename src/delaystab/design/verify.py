@@ -78,17 +78,26 @@ def certify(dde: LinearDDE, alpha: float, modes: int) -> tuple[float, Verificati
     return a, Verification(False, margin, why)
 
 
-def _delta_ld(dde: LinearDDE, lam):
-    """Δ and Δ' in extended precision (numpy longdouble) for one equation."""
+def _ld_terms(dde: LinearDDE) -> tuple:
+    """The coefficients of one equation in extended precision (numpy longdouble):
+    ``c0, c1`` and per delay ``(P, D, A, τ)``."""
     ld = np.longdouble
-    c0, c1 = ld(float(dde.c0)), ld(float(dde.c1))
+    terms = tuple(
+        (*(ld(float(np.asarray(x)[..., k])) for x in (dde.P, dde.D, dde.A)), ld(tau))
+        for k, tau in enumerate(dde.delays)
+    )
+    return ld(float(dde.c0)), ld(float(dde.c1)), terms
+
+
+def _delta_ld(coefficients: tuple, lam):
+    """Δ and Δ' in extended precision for one equation (:func:`_ld_terms`)."""
+    c0, c1, terms = coefficients
     out, der = -(lam**2) + c1 * lam + c0, -2 * lam + c1
-    for k, tau in enumerate(dde.delays):
-        P, D, A = (ld(float(np.asarray(x)[..., k])) for x in (dde.P, dde.D, dde.A))
-        e = np.exp(-lam * ld(tau))
+    for P, D, A, tau in terms:
+        e = np.exp(-lam * tau)
         q = P + (D + A * lam) * lam
         out = out - q * e
-        der = der - (D + 2 * A * lam - ld(tau) * q) * e
+        der = der - (D + 2 * A * lam - tau * q) * e
     return out, der
 
 
@@ -108,14 +117,15 @@ def cluster_abscissa(dde: LinearDDE, sigma: float, starts) -> float | None:
         for b in (0.0, 1e-5, 1e-4, 1e-3)
     ]
     lam = np.concatenate([z, grid]).astype(np.clongdouble)
+    coefficients = _ld_terms(dde)
     for _ in range(100):
-        f, fp = _delta_ld(dde, lam)
+        f, fp = _delta_ld(coefficients, lam)
         with np.errstate(all="ignore"):
             step = np.where(fp != 0, f / np.where(fp != 0, fp, 1), 0)
         lam = lam - step
         if np.all(np.abs(step) <= 1e-17 * (1 + np.abs(lam))):
             break
-    f, _ = _delta_ld(dde, lam)
+    f, _ = _delta_ld(coefficients, lam)
     z = lam.astype(complex)
     ok = np.abs(f.astype(complex)) <= 1e-15 * term_scale(dde, z)
     near = ok & (np.abs(z - sigma) <= r)

@@ -176,6 +176,65 @@ def test_excluded_points_change_no_search_and_a_false_test_is_ignored():
     np.testing.assert_allclose(want[0][1], (-4.0, 3.0), atol=1e-6)
 
 
+def _reference_search(f, x, fx, h, lower, upper, points, rounds):
+    """The rule of :func:`pattern_search`, plainly: one start, every stencil
+    point evaluated (its centre included), one call of ``f`` per point. Returns
+    the end, its value and the number of rounds."""
+    x, h = np.array(x, float), np.array(h, float)
+    offs = np.linspace(-1.0, 1.0, points)
+    for n in range(1, rounds + 1):
+        best, arg = np.inf, None
+        for i, du in enumerate(offs):
+            for j, dv in enumerate(offs):
+                p = np.clip(x + (du * h[0], dv * h[1]), lower, upper)
+                v = float(f(p[:1], p[1:])[0])
+                if v < best:
+                    best, arg = v, (i, j, p)
+        i, j, p = arg
+        if best < fx:
+            x, fx = p, best
+            if not (i in (0, points - 1) or j in (0, points - 1)):
+                h = h / 3.0
+        else:
+            h = h / 3.0
+        if np.all(h <= 1e-5 * (1.0 + np.abs(x))):
+            break
+    return x, fx, n
+
+
+def test_lockstep_searches_follow_the_plain_rule_and_skip_known_centres():
+    """Several searches in lockstep end exactly where the plain rule ends each
+    alone, although a search's centre, whose value it knows, is evaluated only
+    in its first round (its start's value may come from elsewhere)."""
+
+    def f(u, v):
+        return np.minimum(
+            np.maximum(np.abs(u - 1.0), 2 * np.abs(v + 0.5)),
+            0.3 + np.hypot(u + 4.0, v - 3.0),
+        )
+
+    sizes = []
+
+    def counted(u, v):
+        sizes.append(np.size(u))
+        return f(u, v)
+
+    starts = [(3.0, 2.0), (-3.0, 2.5), (0.0, -1.0)]
+    f0s = [f(*x) + 0.01 for x in starts]  # e.g. a coarser map's values
+    got = pattern_searches(
+        counted, starts, f0s, (0.5, 0.5), (-9, -9), (9, 9), points=5, rounds=60
+    )
+    rounds = []
+    for k, x0 in enumerate(starts):
+        want = _reference_search(f, x0, f0s[k], (0.5, 0.5), (-9, -9), (9, 9), 5, 60)
+        np.testing.assert_array_equal(got[0][k], want[0])
+        assert got[1][k] == want[1]
+        rounds.append(want[2])
+    # 25 points a round, less every round's centre but the first
+    total, skipped = 25 * sum(rounds), sum(rounds) - len(rounds)
+    assert sum(sizes) == total - skipped
+
+
 def _cases(n, seed):
     rng = np.random.default_rng(seed)
     names = sorted(REFLEX_POINTS)

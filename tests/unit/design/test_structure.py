@@ -116,3 +116,106 @@ def test_compiled_active_set_residuals_equal_the_numpy_form():
             b = _equations_numpy(plane, *args, omegas, s)
             assert a.shape == (s.real + 2 * sum(s.pairs),)
             np.testing.assert_array_equal(a, b)
+
+
+def _unknowns(s: ActiveSet, rng, fix_sigma: bool):
+    """Random unknowns of :func:`.kernels.solve_active` for ``s``: σ (unless
+    fixed), the ω_j, the free gains (user units)."""
+    free = [g not in s.fixed for g in ("Kpe", "Kde")]
+    z = [] if fix_sigma else [rng.uniform(-3, 0.5)]
+    z += list(rng.uniform(0.1, 10.0, len(s.pairs)))
+    z += [
+        rng.uniform(0, 1500) if g == "Kpe" else rng.uniform(0, 300)
+        for g, f in zip(("Kpe", "Kde"), free)
+        if f
+    ]
+    return np.array(z), np.array(free, dtype=np.int64)
+
+
+@pytest.mark.parametrize("te", [0.1, 0.2])  # separate and merged delay terms
+def test_newton_jacobian_matches_finite_differences(te):
+    """The analytic Jacobian of the compiled Newton solve (``_active_system``)
+    against central differences of its residuals, which equal
+    ``multiple._equations`` (the reference of the solves)."""
+    from delaystab.design.kernels import _active_system
+
+    rng = np.random.default_rng(11)
+    sets = [
+        (ActiveSet(3, ()), False),
+        (ActiveSet(2, (), ("Kde",)), False),
+        (ActiveSet(1, (1,), ("Kpe",)), False),
+        (ActiveSet(1, (1, 1)), False),
+        (ActiveSet(1, (1,)), True),
+        (ActiveSet(0, (1,), ("Kpe",)), True),
+        (ActiveSet(0, (2,)), False),
+    ]
+    for _ in range(10):
+        plane = exo_plane(
+            rng.uniform(1, 4), rng.uniform(0.2, 2), rng.uniform(0.07, 0.26), te
+        )
+        sx, sy = plane.axes.scale
+        ox, oy = plane.axes.offset
+        for s, fix in sets:
+            z, free = _unknowns(s, rng, fix)
+            sigma = rng.uniform(-3, 0.5) if fix else np.nan
+            n = z.size
+            args = (*plane.rest_arrays, plane.tau, sx, sy, ox, oy)
+            rest = (sigma, len(s.pairs), s.real, np.array(s.pairs, np.int64), free)
+            F, J = np.empty(n), np.empty((n, n))
+            _active_system(*args, z, *rest, F, J)
+            sg = sigma if fix else z[0]
+            nw = len(s.pairs)
+            g = iter(z[(0 if fix else 1) + nw :])
+            kpe, kde = (next(g) if f else 0.0 for f in free)
+            ws = z[(0 if fix else 1) : (0 if fix else 1) + nw]
+            np.testing.assert_allclose(
+                F, _equations(plane, kpe, kde, sg, ws, s), rtol=1e-12, atol=1e-9
+            )
+            for j in range(n):
+                h = 1e-6 * (1.0 + abs(z[j]))
+                Fp, Fm, Jt = np.empty(n), np.empty(n), np.empty((n, n))
+                _active_system(*args, z + h * np.eye(n)[j], *rest, Fp, Jt)
+                _active_system(*args, z - h * np.eye(n)[j], *rest, Fm, Jt)
+                fd = (Fp - Fm) / (2 * h)
+                scale = 1e-6 * (1.0 + np.max(np.abs(J)))
+                np.testing.assert_allclose(J[:, j], fd, rtol=1e-5, atol=scale)
+
+
+def test_newton_refine_finds_the_closed_form_multiple_roots(monkeypatch):
+    """From perturbed starts, the compiled Newton solve of ``refine`` alone (its
+    hybrd fallback disabled) recovers the triple real roots and the edge double
+    roots that :func:`triple_roots` and :func:`edge_double_roots` give in closed
+    form, and agrees with the hybrd path (:func:`multiple._refine_hybrd`)."""
+    from delaystab.design import multiple
+    from delaystab.design.multiple import edge_double_roots, refine, triple_roots
+
+    _refine_hybrd = multiple._refine_hybrd
+    monkeypatch.setattr(multiple, "_refine_hybrd", lambda *a, **k: None)
+
+    rng = np.random.default_rng(3)
+    checked = 0
+    for _ in range(12):
+        plane = exo_plane(
+            rng.uniform(1, 4), rng.uniform(0.2, 2), rng.uniform(0.07, 0.26), 0.1
+        )
+        exact = [(c, ActiveSet(3, ())) for c in triple_roots(plane, -15.0, 2.0)] + [
+            (c, ActiveSet(2, (), ("Kde",) if c.Kde == 0.0 else ("Kpe",)))
+            for c in edge_double_roots(plane, -15.0, 2.0)
+        ]
+        for c, s in exact:
+            if max(abs(c.Kpe), abs(c.Kde)) > 1e5:
+                continue
+            d = 1.0 + 1e-4 * rng.standard_normal(3)
+            kpe, kde = c.Kpe * d[1], c.Kde * d[2]
+            sigma = c.sigma + 1e-4 * (1 + abs(c.sigma)) * rng.standard_normal()
+            new = refine(plane, kpe, kde, s, sigma, ())
+            old = _refine_hybrd(plane, kpe, kde, s, sigma, ())
+            assert new is not None and old is not None
+            assert new.residual <= 1e-10
+            scale = 1.0 + max(abs(c.Kpe), abs(c.Kde))
+            for a, b in ((new, c), (new, old)):
+                assert abs(a.sigma - b.sigma) <= 1e-6 * (1 + abs(b.sigma))
+                assert abs(a.Kpe - b.Kpe) <= 1e-6 * scale
+                assert abs(a.Kde - b.Kde) <= 1e-6 * scale
+            checked += 1
+    assert checked >= 15
