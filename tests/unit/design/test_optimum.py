@@ -182,11 +182,13 @@ def _reference_search(f, x, fx, h, lower, upper, points, rounds):
     the end, its value and the number of rounds."""
     x, h = np.array(x, float), np.array(h, float)
     offs = np.linspace(-1.0, 1.0, points)
-    for n in range(1, rounds + 1):
+    n = 0
+    while n < rounds:
+        n += 1
         best, arg = np.inf, None
         for i, du in enumerate(offs):
             for j, dv in enumerate(offs):
-                p = np.clip(x + (du * h[0], dv * h[1]), lower, upper)
+                p = np.clip(x + np.array([du * h[0], dv * h[1]]), lower, upper)
                 v = float(f(p[:1], p[1:])[0])
                 if v < best:
                     best, arg = v, (i, j, p)

@@ -126,7 +126,7 @@ def _unknowns(s: ActiveSet, rng, fix_sigma: bool):
     z += list(rng.uniform(0.1, 10.0, len(s.pairs)))
     z += [
         rng.uniform(0, 1500) if g == "Kpe" else rng.uniform(0, 300)
-        for g, f in zip(("Kpe", "Kde"), free)
+        for g, f in zip(("Kpe", "Kde"), free, strict=True)
         if f
     ]
     return np.array(z), np.array(free, dtype=np.int64)
