@@ -1,6 +1,7 @@
 """The kernels of the spectrum that Python calls, compiled ahead of time where
 valid (:mod:`delaystab.native`), else the numba functions of
-:mod:`.polykernels`, :mod:`.deltakernels` and :mod:`.selectkernels`.
+:mod:`.polykernels`, :mod:`.deltakernels`, :mod:`.selectkernels` and
+:mod:`.hqrkernels`.
 
 ``python -m delaystab kernels`` says which form runs; both give bit-identical
 results (``tests/unit/native``).
@@ -17,6 +18,7 @@ __all__ = [
     "STATUS",
     "band_certificate",
     "counts_right",
+    "hessenberg_eigenvalues",
     "merge_top",
     "newton_flat",
     "phase_totals",
@@ -26,9 +28,8 @@ __all__ = [
 ]
 
 _HERE = Path(__file__).parent
-_POLY, _DELTA, _SELECT = (
-    f"{__package__}.{m}" for m in ("polykernels", "deltakernels", "selectkernels")
-)
+_MODULES = ("polykernels", "deltakernels", "selectkernels", "hqrkernels")
+_POLY, _DELTA, _SELECT, _HQR = (f"{__package__}.{m}" for m in _MODULES)
 _F1, _F2, _C1, _C2, _B1, _I1 = (
     "f8[::1]",
     "f8[:, ::1]",
@@ -45,9 +46,7 @@ KERNELS = KernelSet(
     package=__package__,
     extension="_native_spectrum",
     directory=str(_HERE),
-    sources=tuple(
-        str(_HERE / f"{m}.py") for m in ("polykernels", "deltakernels", "selectkernels")
-    ),
+    sources=tuple(str(_HERE / f"{m}.py") for m in _MODULES),
     exports=(
         Export(
             "track_sweep",
@@ -77,6 +76,7 @@ KERNELS = KernelSet(
             (_C2, *_EQS, "f8", "f8", "i8", "f8"),
             f"Tuple(({_C1}, {_F1}, {_C1}, {_B1}, {_B1}))",
         ),
+        Export("hessenberg_eigenvalues", _HQR, (_F2, "f8", _F2), _C2),
     ),
 )
 
@@ -91,3 +91,4 @@ phase_totals = _K.phase_totals
 upper_top = _K.upper_top
 merge_top = _K.merge_top
 polish_select = _K.polish_select
+hessenberg_eigenvalues = _K.hessenberg_eigenvalues

@@ -77,11 +77,12 @@ from dataclasses import dataclass
 from functools import lru_cache
 
 import numpy as np
+from scipy.linalg import hessenberg
 
 from ..model.dde import LinearDDE
 from .characteristic import FLOOR_ULPS, kernel_arrays, newton_polish_flat
 from .galerkin import CHUNK, DEFAULT_MODES, GalerkinOperator, galerkin_operator
-from .native import merge_top, polish_select, upper_top
+from .native import hessenberg_eigenvalues, merge_top, polish_select, upper_top
 from .roots import RightmostResult, choose_rightmost, resolve_clusters, top_upper
 
 __all__ = [
@@ -118,6 +119,11 @@ class ReducedOperator:
     fixed : complex ndarray, shape (N-1,)
         Eigenvalues of :math:`\\tilde B`, sorted by decreasing real part: the
         eigenvalues that every Galerkin matrix of these delays and N shares.
+    hQ, hbeta, hB : ndarray (N-1, N-1), float, ndarray (N-1, N-1)
+        The Hessenberg reduction of :math:`\\tilde B` started from
+        :math:`\\tilde b` (:math:`Q_h^T\\tilde b = \\beta e_1`,
+        :math:`H_B = Q_h^T\\tilde B Q_h`), which makes every :math:`T` similar
+        to an upper Hessenberg matrix (:mod:`.hqrkernels`).
     """
 
     galerkin: GalerkinOperator
@@ -133,6 +139,9 @@ class ReducedOperator:
     ub: np.ndarray
     dub: np.ndarray
     fixed: np.ndarray
+    hQ: np.ndarray
+    hbeta: float
+    hB: np.ndarray
 
     @property
     def modes(self) -> int:
@@ -174,6 +183,25 @@ class ReducedOperator:
         T[..., 2:, 2:] = self.Bt
         return T
 
+    def eigenvalues(self, dde: LinearDDE) -> np.ndarray:
+        """The eigenvalues of every :math:`T` of a flat batch, shape (m, N + 1).
+
+        From the similar upper Hessenberg matrices by the compiled QR iteration
+        (:func:`~delaystab.spectrum.hqrkernels.hessenberg_eigenvalues`; their
+        order is not LAPACK's); a matrix on which it does not converge is solved
+        by :func:`numpy.linalg.eigvals` (the reference).
+        """
+        a0, a1, mc = self.second_row(dde)
+        first = np.empty((dde.size, self.size))
+        first[:, 0] = a1
+        first[:, 1] = a0
+        np.matmul(mc, self.hQ, out=first[:, 2:])
+        ev = hessenberg_eigenvalues(first, self.hbeta, self.hB)
+        bad = np.flatnonzero(np.isnan(ev[:, 0]))
+        if bad.size:
+            ev[bad] = np.linalg.eigvals(self.assemble(dde[bad]))
+        return ev
+
 
 def _hyperplane_basis(phi0: np.ndarray) -> np.ndarray:
     """Orthonormal basis (N, N-1) of the orthogonal complement of ``phi0``."""
@@ -200,10 +228,16 @@ def _reduced(delays: tuple[float, ...], modes: int) -> ReducedOperator:
     du = op.dphi_tau @ Q
     fixed = np.linalg.eigvals(Bt)
     fixed = fixed[np.argsort(-fixed.real, kind="stable")]
-    arrs = (Q, Bt, bt, e, de, u, du, u @ Bt, du @ Bt, u @ bt, du @ bt, fixed)
-    for arr in arrs:
+    # the Hessenberg reduction of [[0, 0], [bt, Bt]] leaves its first row and
+    # column alone: Q_h^T bt = beta e_1, Q_h^T Bt Q_h upper Hessenberg
+    start = np.zeros((Bt.shape[0] + 1,) * 2)
+    start[1:, 0], start[1:, 1:] = bt, Bt
+    H, Qh = hessenberg(start, calc_q=True)
+    hQ, hB = np.ascontiguousarray(Qh[1:, 1:]), np.triu(H[1:, 1:], -1)
+    arrs = (Q, Bt, bt, e, de, u, du, u @ Bt, du @ Bt, u @ bt, du @ bt, fixed, hQ)
+    for arr in (*arrs, hB):
         arr.setflags(write=False)
-    return ReducedOperator(op, *arrs)
+    return ReducedOperator(op, *arrs, float(H[1, 0]), hB)
 
 
 def reduced_operator(delays, modes: int = DEFAULT_MODES) -> ReducedOperator:
@@ -242,6 +276,7 @@ def galerkin_candidates(
     out: np.ndarray | None = None,
     *,
     compiled: bool = True,
+    eigensolver: str | None = None,
 ) -> np.ndarray:
     """The ``k`` rightmost Galerkin eigenvalues with Im ≥ 0 of a (flat) batch.
 
@@ -250,14 +285,29 @@ def galerkin_candidates(
     the shared eigenvalues of :math:`\\tilde B`, decreasing real part, NaN padded.
     ``compiled`` (default): the selection runs in
     :mod:`~delaystab.spectrum.selectkernels`; ``False``: the numpy form below, the
-    reference (same result).
+    reference (same result). ``eigensolver`` says where the eigenvalues of
+    :math:`T` come from: ``"hessenberg"`` (the default with ``compiled``), the
+    compiled QR iteration on the similar Hessenberg matrices
+    (:meth:`ReducedOperator.eigenvalues`), or ``"lapack"`` (the default without),
+    :func:`numpy.linalg.eigvals` of :math:`T`, the reference; the two agree to
+    rounding (``tests/unit/spectrum/test_hqrkernels.py``).
     """
-    ev = np.linalg.eigvals(red.assemble(dde, out=out))
+    solver = eigensolver or ("hessenberg" if compiled else "lapack")
+    if solver not in EIGENSOLVERS:
+        raise ValueError(f"eigensolver must be one of {EIGENSOLVERS}, got {solver!r}")
+    if solver == "hessenberg":
+        ev = red.eigenvalues(dde)
+    else:
+        ev = np.linalg.eigvals(red.assemble(dde, out=out))
     if compiled:
         return merge_top(upper_top(ev, k), upper_top(red.fixed[None, :], k)[0], k)
     top = top_upper(ev, k)
     fixed = top_upper(red.fixed, k)
     return _merged(top, fixed, k)
+
+
+#: Values of ``eigensolver`` in :func:`galerkin_candidates`.
+EIGENSOLVERS = ("hessenberg", "lapack")
 
 
 def _merged(top: np.ndarray, fixed: np.ndarray, k: int) -> np.ndarray:

@@ -426,14 +426,14 @@ def test_memory_is_bounded_by_the_chunk(monkeypatch):
     dde = _p0(kpe, kde)
     whole = rightmost_fast(dde)
     sizes = []
-    eigvals = np.linalg.eigvals
+    eigenvalues = fastroots.hessenberg_eigenvalues
 
-    def spy(a):
-        sizes.append(a.shape[0])
-        return eigvals(a)
+    def spy(first, *args):
+        sizes.append(first.shape[0])
+        return eigenvalues(first, *args)
 
     monkeypatch.setattr(fastroots, "CHUNK", 97)
-    monkeypatch.setattr(fastroots.np.linalg, "eigvals", spy)
+    monkeypatch.setattr(fastroots, "hessenberg_eigenvalues", spy)
     chunked = rightmost_fast(dde)
     assert max(sizes) <= 97 and sum(sizes) == dde.size
     np.testing.assert_allclose(chunked.root, whole.root, rtol=0, atol=1e-12)

@@ -48,7 +48,7 @@ def _batches(seed: int, n: int):
 def test_candidates_equal_the_numpy_selection(ncand):
     for dde in _batches(5, 25):
         red = reduced_operator(dde.delays, 14)
-        a = galerkin_candidates(dde, red, ncand)
+        a = galerkin_candidates(dde, red, ncand, eigensolver="lapack")
         b = galerkin_candidates(dde, red, ncand, compiled=False)
         np.testing.assert_array_equal(a, b)
 
@@ -135,7 +135,7 @@ def test_neutral_equations_with_three_delays():
         A=rng.uniform(-0.3, 0.3, (m, 3)),
     )
     red = reduced_operator(dde.delays, 10)
-    gal = galerkin_candidates(dde, red, 4)
+    gal = galerkin_candidates(dde, red, 4, eigensolver="lapack")
     np.testing.assert_array_equal(gal, galerkin_candidates(dde, red, 4, compiled=False))
     _assert_identical(
         _polish_chunk(dde, gal, 1, 1e-2),
