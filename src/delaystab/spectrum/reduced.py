@@ -300,7 +300,7 @@ def galerkin_candidates(
     else:
         ev = np.linalg.eigvals(red.assemble(dde, out=out))
     if compiled:
-        return merge_top(upper_top(ev, k), upper_top(red.fixed[None, :], k)[0], k)
+        return merge_top(upper_top(ev, k), fixed_top(red, k), k)
     top = top_upper(ev, k)
     fixed = top_upper(red.fixed, k)
     return _merged(top, fixed, k)
@@ -308,6 +308,15 @@ def galerkin_candidates(
 
 #: Values of ``eigensolver`` in :func:`galerkin_candidates`.
 EIGENSOLVERS = ("hessenberg", "lapack")
+
+
+@lru_cache(maxsize=256)
+def fixed_top(red: ReducedOperator, k: int) -> np.ndarray:
+    """The ``k`` rightmost eigenvalues of :math:`\\tilde B` with Im ≥ 0 (NaN
+    padded), as the compiled selection takes them; the same for every batch."""
+    top = upper_top(red.fixed[None, :], k)[0]
+    top.setflags(write=False)
+    return top
 
 
 def _merged(top: np.ndarray, fixed: np.ndarray, k: int) -> np.ndarray:
@@ -422,13 +431,10 @@ def rightmost_fast(
     residual = np.empty(m)
     root = np.empty(m, dtype=complex)
     flagged = np.zeros(m, dtype=bool)
-    buf = None
     for start in range(0, m, CHUNK):
-        part = flat[start : start + CHUNK]
+        part = flat if m <= CHUNK else flat[start : start + CHUNK]
         sl = slice(start, start + part.size)
-        if buf is None or buf.shape[0] != part.size:
-            buf = np.empty((part.size, red.size, red.size))
-        g = galerkin_candidates(part, red, ncand, out=buf)
+        g = galerkin_candidates(part, red, ncand)
         gal[sl] = g[:, :k]
         if not polish:
             roots[sl] = g[:, :k]

@@ -33,8 +33,8 @@ import numpy as np
 from ..model.dde import LinearDDE
 from .charpoly import charpoly, poly_basis
 from .galerkin import CHUNK, DEFAULT_MODES
-from .native import band_certificate, merge_top, track_sweep, upper_top
-from .reduced import _polish_chunk, rightmost_fast
+from .native import band_certificate, merge_top, track_sweep
+from .reduced import _polish_chunk, fixed_top, rightmost_fast
 from .roots import RightmostResult, top_upper
 
 __all__ = ["MIN_POINTS", "TRACKED", "TrackStats", "rightmost_track"]
@@ -58,22 +58,22 @@ class TrackStats:
 
 
 def _eig_top(red, part: LinearDDE, k: int) -> np.ndarray:
-    """The ``k`` rightmost upper-half eigenvalues of T (NaN padded)."""
-    return top_upper(np.linalg.eigvals(red.assemble(part)), k)
+    """The ``k`` rightmost upper-half eigenvalues of T (NaN padded), from the
+    reduced path's eigensolve (:meth:`~.reduced.ReducedOperator.eigenvalues`)."""
+    return top_upper(red.eigenvalues(part), k)
 
 
-def _radius(red, first: LinearDDE) -> float:
+def _radius(red, ev: np.ndarray) -> float:
     """A disk radius for the certificates: 1.25 times the largest modulus of the
-    eigenvalues of T at the first point and of B̃, plus 1 (each point proves that
-    all of its eigenvalues lie inside)."""
-    ev = np.linalg.eigvals(red.assemble(first))
+    eigenvalues ``ev`` of T at the first point and of B̃, plus 1 (each point
+    proves that all of its eigenvalues lie inside)."""
     top = max(float(np.max(np.abs(ev))), float(np.max(np.abs(red.fixed))))
     return 1.25 * top + 1.0
 
 
-def _candidates(tracked: np.ndarray, fixed: np.ndarray, ncand: int) -> np.ndarray:
+def _candidates(tracked: np.ndarray, red, ncand: int) -> np.ndarray:
     """The ``ncand`` rightmost of the tracked roots and the shared eigenvalues."""
-    return merge_top(tracked, upper_top(fixed[None, :], ncand)[0], ncand)
+    return merge_top(tracked, fixed_top(red, ncand), ncand)
 
 
 def rightmost_track(
@@ -105,14 +105,15 @@ def rightmost_track(
     m = flat.size
     row = dde.shape[-1] if len(dde.shape) >= 2 else m
     pc = charpoly(flat, basis)
-    radius = _radius(red, flat[:1])
+    ev0 = red.eigenvalues(flat[:1])
+    radius = _radius(red, ev0)
     width = rtol * (1.0 + radius)
     # the sweep certifies a band wider by `slack`: where the polished root lies
     # within `slack` of its Galerkin start (nearly always) no second count is needed
     slack = 1e-6 * (1.0 + radius)
     seeds = np.full((m, TRACKED), np.nan + 0j)
     anchor = np.zeros(m, dtype=bool)
-    seeds[0], anchor[0] = _eig_top(red, flat[:1], TRACKED)[0], True
+    seeds[0], anchor[0] = top_upper(ev0, TRACKED)[0], True
     tracked, ok, _ = track_sweep(pc, row, seeds, anchor, width + slack, radius)
     # a second sweep restarts from the eigenvalues of T where the first could not
     # certify even from all roots of p (a root within rounding of the band edge)
@@ -137,7 +138,7 @@ def rightmost_track(
     good = np.flatnonzero(ok)
     for start in range(0, good.size, CHUNK):
         idx = good[start : start + CHUNK]
-        g = _candidates(tracked[idx], red.fixed, ncand)
+        g = _candidates(tracked[idx], red, ncand)
         gal[idx] = g[:, :1]
         roots[idx], residual[idx], root[idx], flagged[idx] = _polish_chunk(
             flat[idx], g, 1, rtol
@@ -153,7 +154,7 @@ def rightmost_track(
         exact[idx] = _eig_top(red, flat[idx], ncand)
     for start in range(0, rest.size, CHUNK):
         idx = rest[start : start + CHUNK]
-        g = _candidates(exact[idx], red.fixed, ncand)  # = the reduced path's
+        g = _candidates(exact[idx], red, ncand)  # = the reduced path's
         gal[idx] = g[:, :1]
         roots[idx], residual[idx], root[idx], flagged[idx] = _polish_chunk(
             flat[idx], g, 1, rtol

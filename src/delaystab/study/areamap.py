@@ -18,6 +18,7 @@ exoskeleton delay τ_e. For each combination a job computes
 from __future__ import annotations
 
 import multiprocessing
+import time
 from collections.abc import Mapping, Sequence
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
@@ -66,6 +67,8 @@ class ComboResult:
     boundary: np.ndarray = field(repr=False)
     outline: np.ndarray = field(repr=False)
     design: dict[str, Any] | None = field(default=None, repr=False)
+    #: CPU seconds of the design (0 without it); for the job's log, not written.
+    design_seconds: float = 0.0
 
 
 def compute_combination(
@@ -104,8 +107,10 @@ def compute_combination(
     finite_res = res.residual[~res.flagged & np.isfinite(res.residual)]
     missed = missed_roots(dde, res)
     optimum = None
+    design_seconds = 0.0
     if design is not None and design.enabled:
         verified = np.where(missed == 0, alpha, np.inf)
+        start = time.process_time()
         optimum = combination_design(
             Kpb_bar,
             Kdb_bar,
@@ -116,6 +121,7 @@ def compute_combination(
             constants=c,
             modes=modes,
         )
+        design_seconds = time.process_time() - start
     return ComboResult(
         tau_b=float(tau_b),
         tau_e=float(tau_e),
@@ -134,6 +140,7 @@ def compute_combination(
         boundary=boundary_polyline(region),
         outline=region_outline(region, oriented=True),
         design=optimum,
+        design_seconds=design_seconds,
     )
 
 
