@@ -82,7 +82,7 @@ def test_a_root_entering_the_band_is_picked_up_by_a_reseed():
     flat = dde.ravel()
     basis = poly_basis(flat.delays, 14)
     pc = charpoly(flat, basis)
-    radius = _radius(basis.reduced, flat[:1])
+    radius = _radius(basis.reduced, basis.reduced.eigenvalues(flat[:1]))
     seeds = np.full((flat.size, TRACKED), np.nan + 0j)
     anchor = np.zeros(flat.size, bool)
     seeds[0], anchor[0] = _eig_top(basis.reduced, flat[:1], TRACKED)[0], True
@@ -139,7 +139,7 @@ def test_the_certificates_on_every_combination_of_the_default_study():
                 flat = dde.ravel()
                 basis = poly_basis(flat.delays, 14)
                 pc = charpoly(flat, basis)
-                radius = _radius(basis.reduced, flat[:1])
+                radius = _radius(basis.reduced, basis.reduced.eigenvalues(flat[:1]))
                 width = 1e-2 * (1 + radius)
                 seeds = np.full((flat.size, TRACKED), np.nan + 0j)
                 anchor = np.zeros(flat.size, bool)
