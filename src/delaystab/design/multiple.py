@@ -203,9 +203,10 @@ def refine(
     and a set one condition short of square is solved in the rest (a point of a
     one-parameter family, see :mod:`~delaystab.design.valley`). First by the
     compiled Newton iteration with the analytic Jacobian
-    (:func:`.kernels.solve_active`); where it does not converge, by MINPACK's
-    hybrid method (:func:`_refine_hybrd`, the former sole path). ``None`` unless
-    it converges with residuals ≤ 1e-10 and every ω_j > 0.
+    (:func:`.kernels.solve_active`); only where that does not converge (residual
+    above 1e-9), by MINPACK's hybrid method (:func:`_refine_hybrd`, the former
+    sole path). ``None`` unless it converges with residuals ≤ 1e-10 and every
+    ω_j > 0.
     """
     if s.conditions != 3 - len(s.fixed) - fix_sigma:
         return None
@@ -225,10 +226,12 @@ def refine(
         np.asarray(free, dtype=np.int64),
         _NEWTON_ITERATIONS,
     )
-    c = None
     if np.isfinite(res) and res <= 1e-9:
-        c = _accepted(plane, s, sigma, z, free, len(omegas), fix_sigma)
-    return c or _refine_hybrd(plane, kpe, kde, s, sigma, omegas, fix_sigma=fix_sigma)
+        # converged: to an admissible solution or not (e.g. a pair collapsed to
+        # ω ≤ 0, where hybrd from the same start lands too: on 300 combinations
+        # of the default study, skipping it there changed no design output)
+        return _accepted(plane, s, sigma, z, free, len(omegas), fix_sigma)
+    return _refine_hybrd(plane, kpe, kde, s, sigma, omegas, fix_sigma=fix_sigma)
 
 
 #: Iterations of the compiled Newton solve before the hybrid method takes over.

@@ -5,8 +5,8 @@ from __future__ import annotations
 import matplotlib.pyplot as plt
 import numpy as np
 import xarray as xr
+from matplotlib.collections import PolyCollection
 from matplotlib.figure import Figure
-from matplotlib.patches import Rectangle
 
 from ..store.registry import label
 
@@ -29,6 +29,23 @@ def _edges(axis: np.ndarray) -> tuple[float, float]:
     return float(axis[0] - 0.5 * step), float(axis[-1] + 0.5 * step)
 
 
+def _cells(tb, te, mask, dx, dy, **style) -> PolyCollection:
+    """The (τ_b, τ_e) cells where ``mask`` holds, as one hatched collection (one
+    artist per panel draws far faster than a patch per cell)."""
+    i, j = np.nonzero(mask)
+    x0, y0 = tb[i] - dx / 2, te[j] - dy / 2
+    verts = np.stack(
+        [
+            np.column_stack([x0, y0]),
+            np.column_stack([x0 + dx, y0]),
+            np.column_stack([x0 + dx, y0 + dy]),
+            np.column_stack([x0, y0 + dy]),
+        ],
+        axis=1,
+    )
+    return PolyCollection(verts, facecolor="none", linewidth=0, **style)
+
+
 def _panel(ax, fig, ds, name, var, cmap, title):
     """One (τ_b, τ_e) map of ``var`` for gain set ``name``; unverified optima
     marked X, combinations without a stable optimum hatched."""
@@ -43,30 +60,19 @@ def _panel(ax, fig, ds, name, var, cmap, title):
         cb = fig.colorbar(mesh, ax=ax)
         cb.set_label(label(var))
     dx, dy = _step(tb), _step(te)
-    for i, j in zip(*np.nonzero(~stable), strict=True):
-        ax.add_patch(
-            Rectangle(
-                (tb[i] - dx / 2, te[j] - dy / 2),
-                dx,
-                dy,
-                facecolor="none",
-                edgecolor="0.45",
-                hatch="//",
-                lw=0,
-            )
-        )
+    ax.add_collection(_cells(tb, te, ~stable, dx, dy, edgecolor="0.45", hatch="//"))
     beyond = stable & np.isnan(z)  # a margin without end in the searched range
-    for n, (i, j) in enumerate(zip(*np.nonzero(beyond), strict=True)):
-        ax.add_patch(
-            Rectangle(
-                (tb[i] - dx / 2, te[j] - dy / 2),
+    if beyond.any():
+        ax.add_collection(
+            _cells(
+                tb,
+                te,
+                beyond,
                 dx,
                 dy,
-                facecolor="none",
                 edgecolor="C0",
                 hatch="..",
-                lw=0,
-                label=None if n else "stable over the whole searched range",
+                label="stable over the whole searched range",
             )
         )
     bad = stable & (ds.verified.sel(gains=name).values == 0)
