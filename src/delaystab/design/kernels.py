@@ -189,11 +189,12 @@ def active_equations(c0, c1, P, D, A, taus, tau, x, y, sigma, omegas, real, pair
 
 
 @numba.njit(**_JIT)
-def _active_system(
-    c0, c1, P, D, A, taus, tau, sx, sy, ox, oy, z, sigma, nw, real, pairs, free, F, J
-):
+def _active_system(system, z, F, J):
     r"""Residuals ``F`` and Jacobian ``J`` of an active set at unknowns ``z``.
 
+    ``system`` = (c0, c1, P, D, A, taus, τ_e, s_x, s_y, o_x, o_y, σ, nw, real,
+    pairs, free): the equation without the exoskeleton term, the gain axes, the
+    fixed σ (NaN: σ is unknown) and the active set (see :func:`solve_active`).
     ``z`` = (σ if ``sigma`` is NaN, the ``nw`` ω_j, the free gains in user units);
     ``free`` (2,) says which of (K_pe, K_de) are free (a fixed gain is 0).
     :math:`\partial\Delta^{(n)}/\partial\sigma = \Delta^{(n+1)}`,
@@ -203,6 +204,7 @@ def _active_system(
     e^{-\lambda\tau}`, with :math:`t = -\tau_e` and the user gains
     :math:`K = s\,(\text{coefficient} - o)`.
     """
+    c0, c1, P, D, A, taus, tau, sx, sy, ox, oy, sigma, nw, real, pairs, free = system
     n_s = 1 if math.isnan(sigma) else 0
     sg = z[0] if n_s else sigma
     pos = n_s + nw
@@ -345,27 +347,8 @@ def solve_active(
     trial = np.empty(n)
     Ft = np.empty(n)
     Jt = np.empty((n, n))
-    _active_system(
-        c0,
-        c1,
-        P,
-        D,
-        A,
-        taus,
-        tau,
-        sx,
-        sy,
-        ox,
-        oy,
-        z,
-        sigma,
-        nw,
-        real,
-        pairs,
-        free,
-        F,
-        J,
-    )
+    system = (c0, c1, P, D, A, taus, tau, sx, sy, ox, oy, sigma, nw, real, pairs, free)
+    _active_system(system, z, F, J)
     res = 0.0
     for i in range(n):
         res = max(res, abs(F[i]))
@@ -383,27 +366,7 @@ def solve_active(
         for _h in range(30):
             for i in range(n):
                 trial[i] = z[i] - lam * step[i]
-            _active_system(
-                c0,
-                c1,
-                P,
-                D,
-                A,
-                taus,
-                tau,
-                sx,
-                sy,
-                ox,
-                oy,
-                trial,
-                sigma,
-                nw,
-                real,
-                pairs,
-                free,
-                Ft,
-                Jt,
-            )
+            _active_system(system, trial, Ft, Jt)
             rt = 0.0
             for i in range(n):
                 rt = max(rt, abs(Ft[i]))

@@ -159,10 +159,21 @@ def test_newton_jacobian_matches_finite_differences(te):
             z, free = _unknowns(s, rng, fix)
             sigma = rng.uniform(-3, 0.5) if fix else np.nan
             n = z.size
-            args = (*plane.rest_arrays, plane.tau, sx, sy, ox, oy)
-            rest = (sigma, len(s.pairs), s.real, np.array(s.pairs, np.int64), free)
+            system = (
+                *plane.rest_arrays,
+                plane.tau,
+                sx,
+                sy,
+                ox,
+                oy,
+                sigma,
+                len(s.pairs),
+                s.real,
+                np.array(s.pairs, np.int64),
+                free,
+            )
             F, J = np.empty(n), np.empty((n, n))
-            _active_system(*args, z, *rest, F, J)
+            _active_system(system, z, F, J)
             sg = sigma if fix else z[0]
             nw = len(s.pairs)
             g = iter(z[(0 if fix else 1) + nw :])
@@ -174,8 +185,8 @@ def test_newton_jacobian_matches_finite_differences(te):
             for j in range(n):
                 h = 1e-6 * (1.0 + abs(z[j]))
                 Fp, Fm, Jt = np.empty(n), np.empty(n), np.empty((n, n))
-                _active_system(*args, z + h * np.eye(n)[j], *rest, Fp, Jt)
-                _active_system(*args, z - h * np.eye(n)[j], *rest, Fm, Jt)
+                _active_system(system, z + h * np.eye(n)[j], Fp, Jt)
+                _active_system(system, z - h * np.eye(n)[j], Fm, Jt)
                 fd = (Fp - Fm) / (2 * h)
                 scale = 1e-6 * (1.0 + np.max(np.abs(J)))
                 np.testing.assert_allclose(J[:, j], fd, rtol=1e-5, atol=scale)
