@@ -239,8 +239,9 @@ _NEWTON_ITERATIONS = 40
 
 
 def _accepted(plane, s, sigma, z, free, nw: int, fix_sigma: bool):
-    """The candidate at unknowns ``z`` if its residuals (:func:`_equations`) are
-    at most 1e-10 and every ω_j > 0, else ``None``."""
+    """The candidate at unknowns ``z`` (σ unless ``fix_sigma``, the ``nw`` ω_j,
+    the gains flagged ``free``), of either solver, if its residuals
+    (:func:`_equations`) are at most 1e-10 and every ω_j > 0, else ``None``."""
     n_s = 0 if fix_sigma else 1
     sg = float(sigma) if fix_sigma else float(z[0])
     ws = np.asarray(z[n_s : n_s + nw], dtype=float)
@@ -288,11 +289,5 @@ def _refine_hybrd(
     u0 = np.array([*([sigma] * n_s), *omegas, *(start[n] for n in free)]) / scale
     with np.errstate(all="ignore"):
         sol = solve(fun, u0, method="hybr", options={"xtol": 1e-15})
-        sg, ws, g = unpack(sol.x)
-        res = float(np.max(np.abs(fun(sol.x))))
-    if not (np.isfinite(res) and res <= 1e-10 and np.all(ws > 1e-9)):
-        return None
-    roots = (complex(sg),) * (s.real > 0) + tuple(complex(sg, w) for w in ws)
-    return Candidate(
-        float(g["Kpe"]), float(g["Kde"]), float(sg), roots, kind_name(s), res
-    )
+    mask = tuple(g not in s.fixed for g in ("Kpe", "Kde"))
+    return _accepted(plane, s, sigma, sol.x * scale, mask, len(omegas), fix_sigma)

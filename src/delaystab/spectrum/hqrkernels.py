@@ -169,8 +169,6 @@ def hqr(a, wr, wi):
                             a[i, k + 2] -= p * r
                         a[i, k + 1] -= p * q
                         a[i, k] -= p
-            if l >= nn - 1:
-                break
     return True
 
 

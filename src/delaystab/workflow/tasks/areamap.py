@@ -78,10 +78,11 @@ def run_area_map_chunk(params: Mapping[str, Any], out, *, threads: int = 1) -> N
         config=provenance(spec),
     )
     write_chunk(out, *chunk_fields(results), attrs)
-    if spec.design.enabled:
+    if spec.design.enabled and results:
+        seconds = sum(r.design_seconds for r in results)
         log.info(
             "design: %.2f CPU-s of the chunk's combinations (%.1f ms each)",
-            sum(r.design_seconds for r in results),
-            1e3 * sum(r.design_seconds for r in results) / max(len(results), 1),
+            seconds,
+            1e3 * seconds / len(results),
         )
     log.info("wrote %s in %.1f s", out, time.perf_counter() - t0)
