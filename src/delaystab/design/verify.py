@@ -29,7 +29,7 @@ def verified_abscissa(dde: LinearDDE, modes: int) -> np.ndarray:
     """Spectral abscissa of a batch, +inf where a flagged point is not confirmed."""
     r = rightmost(dde, modes)
     alpha = np.array(r.spectral_abscissa, dtype=float)
-    if np.any(r.flagged):
+    if r.flagged.any():
         alpha = np.where(missed_roots(dde, r) == 0, alpha, np.inf)
     return alpha
 

@@ -45,7 +45,7 @@ def _as_float_array(name: str, value: object) -> np.ndarray:
         arr = np.asarray(value, dtype=float)
     except (TypeError, ValueError) as exc:
         raise TypeError(f"{name} must be numeric, got {value!r}") from exc
-    if not np.all(np.isfinite(arr)):
+    if not np.isfinite(arr).all():
         raise ValueError(f"{name} must be finite, got {value!r}")
     return arr
 
@@ -189,20 +189,30 @@ class LinearDDE:
         term = self.check_term(term)
         x = _as_float_array("P", P)
         y = _as_float_array("D", D)
-        shape = np.broadcast_shapes(self.shape, x.shape, y.shape)
-        k = self.n_delays
-        newP = np.broadcast_to(self.P, (*shape, k)).copy()
-        newD = np.broadcast_to(self.D, (*shape, k)).copy()
+        shape = self.shape
+        if not (x.shape == y.shape and shape in ((), x.shape)):
+            shape = np.broadcast_shapes(shape, x.shape, y.shape)
+        else:
+            shape = x.shape
+        full = (*shape, self.n_delays)
+        # the searches build many small batches: every array is filled in place
+        # (numpy.broadcast_to and copies cost more than the data there); only
+        # the new gains needed checking
+        arrays = []
+        for old, size in (
+            (self.c0, shape),
+            (self.c1, shape),
+            (self.P, full),
+            (self.D, full),
+            (self.A, full),
+        ):
+            new = np.empty(size)
+            new[...] = old
+            arrays.append(new)
+        c0, c1, newP, newD, A = arrays
         newP[..., term] = x
         newD[..., term] = y
-        return LinearDDE._derived(  # only the new gains needed checking
-            np.broadcast_to(self.c0, shape),
-            np.broadcast_to(self.c1, shape),
-            self.delays,
-            newP,
-            newD,
-            np.broadcast_to(self.A, (*shape, k)),
-        )
+        return LinearDDE._derived(c0, c1, self.delays, newP, newD, A)
 
     def check_term(self, term: int) -> int:
         """``term`` as an index of a delay term; a clear error if it is not one."""
@@ -218,6 +228,8 @@ class LinearDDE:
         """The same equations with a new batch shape."""
         if len(shape) == 1 and isinstance(shape[0], tuple):
             shape = shape[0]
+        if shape == self.shape:
+            return self  # immutable: the same equations already
         k = self.n_delays
         return LinearDDE._derived(
             self.c0.reshape(shape),
@@ -274,12 +286,12 @@ class LinearDDE:
         :math:`\\sum_k |A_k| e^{-c\\tau_k} = 1`, an upper bound of the chains' real
         parts (so "stable" is never claimed wrongly). Retarded equations give ``-inf``.
         """
+        out = np.full(self.shape, -np.inf)
+        if not self.A.any():
+            return out  # retarded
         absA = np.abs(self.A)
         taus = np.asarray(self.delays)
-        out = np.full(self.shape, -np.inf)
         active = np.any(absA > 0, axis=-1)
-        if not np.any(active):
-            return out
         one = np.sum(absA > 0, axis=-1) == 1
         with np.errstate(divide="ignore"):
             per_term = np.log(absA) / taus  # -inf where A_k = 0
