@@ -5,7 +5,9 @@ from __future__ import annotations
 import matplotlib.pyplot as plt
 import numpy as np
 import xarray as xr
+from matplotlib.cm import ScalarMappable
 from matplotlib.collections import PolyCollection
+from matplotlib.colors import Normalize
 from matplotlib.figure import Figure
 
 from ..store.registry import label
@@ -46,19 +48,28 @@ def _cells(tb, te, mask, dx, dy, **style) -> PolyCollection:
     return PolyCollection(verts, facecolor="none", linewidth=0, **style)
 
 
-def _panel(ax, fig, ds, name, var, cmap, title):
+def _norm(ds, var) -> Normalize:
+    """One colour scale for ``var`` over every gain set (its stable combinations):
+    the panels of a quantity share a colorbar and can be compared."""
+    z = np.where(ds.alpha_opt.values < 0, ds[var].values, np.nan)
+    if np.all(np.isnan(z)):
+        return Normalize(0.0, 1.0)
+    return Normalize(float(np.nanmin(z)), float(np.nanmax(z)))
+
+
+def _panel(ax, ds, name, var, cmap, norm, title):
     """One (τ_b, τ_e) map of ``var`` for gain set ``name``; unverified optima
-    marked X, combinations without a stable optimum hatched."""
+    marked X, combinations without a stable optimum hatched. Returns the mesh
+    (``None`` where nothing is stable)."""
     tb, te = ds.tau_b.values, ds.tau_e.values
     z = ds[var].sel(gains=name).values
     stable = ds.alpha_opt.sel(gains=name).values < 0
     shown = np.where(stable, z, np.nan)
+    mesh = None
     if np.all(np.isnan(shown)):
         ax.text(0.5, 0.5, "no stabilizing gains", transform=ax.transAxes, ha="center")
     else:
-        mesh = ax.pcolormesh(tb, te, shown.T, cmap=cmap, shading="nearest")
-        cb = fig.colorbar(mesh, ax=ax)
-        cb.set_label(label(var))
+        mesh = ax.pcolormesh(tb, te, shown.T, cmap=cmap, norm=norm, shading="nearest")
     dx, dy = _step(tb), _step(te)
     ax.add_collection(_cells(tb, te, ~stable, dx, dy, edgecolor="0.45", hatch="//"))
     beyond = stable & np.isnan(z)  # a margin without end in the searched range
@@ -96,6 +107,33 @@ def _panel(ax, fig, ds, name, var, cmap, title):
     ax.set_xlabel(label("tau_b"))
     ax.set_ylabel(label("tau_e"))
     ax.set_title(title, fontsize=9)
+    return mesh
+
+
+def _outer_labels(axes: np.ndarray) -> None:
+    """Axis labels and tick labels on the outer panels only (the panels share
+    their τ_b and τ_e axes); a panel above a hidden one keeps its τ_b axis."""
+    rows, cols = axes.shape
+    for r in range(rows):
+        for c in range(cols):
+            ax = axes[r, c]
+            below = axes[r + 1, c] if r + 1 < rows else None
+            bottom = below is None or not below.get_visible()
+            if not bottom:
+                ax.set_xlabel("")
+            else:
+                ax.xaxis.set_tick_params(labelbottom=True)
+            if c > 0:
+                ax.set_ylabel("")
+
+
+def _colorbar(fig, meshes, axes, var, cmap, norm) -> None:
+    """The shared colorbar of a quantity, beside the panels ``axes``."""
+    mappable = next((m for m in meshes if m is not None), None)
+    if mappable is None:  # nothing stable anywhere: the scale of no data
+        mappable = ScalarMappable(norm=norm, cmap=cmap)
+    cb = fig.colorbar(mappable, ax=axes, shrink=0.9, aspect=40)
+    cb.set_label(label(var))
 
 
 def design(design: str) -> Figure:
@@ -112,16 +150,31 @@ def design(design: str) -> Figure:
         3,
         figsize=(15, 3.9 * len(names)),
         squeeze=False,
+        sharex=True,
+        sharey=True,
         layout="constrained",
     )
-    for k, name in enumerate(names):
-        kp, kd = float(ds.Kpb[k]), float(ds.Kdb[k])
-        for col, (var, cmap) in enumerate(
-            (("alpha_opt", "viridis"), ("Kpe_opt", "magma"), ("Kde_opt", "cividis"))
-        ):
+    # α* on one scale for every gain set (comparable); the gains, which differ
+    # by orders of magnitude between gain sets, on a scale per panel
+    columns = (
+        ("alpha_opt", "viridis", True),
+        ("Kpe_opt", "magma", False),
+        ("Kde_opt", "cividis", False),
+    )
+    for col, (var, cmap, shared) in enumerate(columns):
+        norm = _norm(ds, var) if shared else None
+        meshes = []
+        for k, name in enumerate(names):
+            kp, kd = float(ds.Kpb[k]), float(ds.Kdb[k])
             letter = _LETTERS[(3 * k + col) % 26]
             title = f"({letter}) {name} = ({kp:g}, {kd:g}): {label(var).split(' (')[0]}"
-            _panel(axes[k, col], fig, ds, name, var, cmap, title)
+            ax = axes[k, col]
+            meshes.append(_panel(ax, ds, name, var, cmap, norm, title))
+            if not shared and meshes[-1] is not None:
+                fig.colorbar(meshes[-1], ax=ax).set_label(label(var))
+        if shared:
+            _colorbar(fig, meshes, axes[:, col], var, cmap, norm)
+    _outer_labels(axes)
     fig.suptitle(
         "Fastest-decay exoskeleton gains (first quadrant): smallest spectral "
         "abscissa α* and the gains that reach it; hatched: no stabilizing gains"
@@ -140,14 +193,21 @@ def design_margin(design: str) -> Figure:
         ncol,
         figsize=(5.6 * ncol, 4.3 * nrow),
         squeeze=False,
+        sharex=True,
+        sharey=True,
         layout="constrained",
     )
+    var, cmap = "tau_e_extra", "plasma"
+    norm = _norm(ds, var)
+    meshes = []
     for k, name in enumerate(names):
         kp, kd = float(ds.Kpb[k]), float(ds.Kdb[k])
         title = f"({_LETTERS[k % 26]}) {name} = ({kp:g}, {kd:g})"
-        _panel(axes.flat[k], fig, ds, name, "tau_e_extra", "plasma", title)
+        meshes.append(_panel(axes.flat[k], ds, name, var, cmap, norm, title))
     for ax in list(axes.flat)[len(names) :]:
         ax.set_visible(False)
+    _outer_labels(axes)
+    _colorbar(fig, meshes, axes, var, cmap, norm)
     fig.suptitle(
         r"Delay margin of the fastest-decay gains: $\tau_e^+ - \tau_e$ "
         f"(searched up to {float(ds.attrs.get('tau_max', 1.0)):g} s)\n"
