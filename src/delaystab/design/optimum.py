@@ -91,6 +91,7 @@ def pattern_searches(
     h = np.broadcast_to(np.asarray(step, float), x.shape).copy()
     offs = np.linspace(-1.0, 1.0, points)
     grid_u, grid_v = (a.ravel() for a in np.meshgrid(offs, offs, indexing="ij"))
+    zero_line = np.zeros(points)
     active = np.ones(x.shape[0], bool)
     # fx[s] is f at x[s] once the search has moved or evaluated its centre (a
     # start's value may come from elsewhere, e.g. the margin map): its centre's
@@ -101,20 +102,21 @@ def pattern_searches(
         idx = np.flatnonzero(active)
         if idx.size == 0:
             break
-        stencils = []
-        for s in idx:
-            if h[s, 1] == 0.0:
-                du, dv = offs, np.zeros(points)
-            elif h[s, 0] == 0.0:
-                du, dv = np.zeros(points), offs
-            else:
-                du, dv = grid_u, grid_v
-            X = np.clip(x[s, 0] + du * h[s, 0], lower[0], upper[0])
-            Y = np.clip(x[s, 1] + dv * h[s, 1], lower[1], upper[1])
-            line = du.size == points
-            stencils.append((X, Y, line))
-        us, vs = (np.concatenate([t[k] for t in stencils]) for k in (0, 1))
-        sizes = [t[0].size for t in stencils]
+        # every stencil at once: a line of ``points`` along an edge (a step 0
+        # in the other coordinate), else the square; clipped to the bounds
+        shapes = [
+            (offs, zero_line, True)
+            if h[s, 1] == 0.0
+            else (zero_line, offs, True)
+            if h[s, 0] == 0.0
+            else (grid_u, grid_v, False)
+            for s in idx
+        ]
+        du, dv, lines = zip(*shapes, strict=True)
+        sizes = [d.size for d in du]
+        each = np.repeat(idx, sizes)
+        us = np.clip(x[each, 0] + np.concatenate(du) * h[each, 0], lower[0], upper[0])
+        vs = np.clip(x[each, 1] + np.concatenate(dv) * h[each, 1], lower[1], upper[1])
         vals = np.full(us.size, np.inf)
         todo = np.ones(us.size, bool)
         if worse is not None:
@@ -126,24 +128,22 @@ def pattern_searches(
             centre = np.repeat(score[us.size :], sizes)
             todo = (centre < 0) | (score[: us.size] <= centre)
         starts = np.cumsum([0, *sizes[:-1]])
-        centres = starts + np.where([t[2] for t in stencils], points // 2, middle)
+        centres = starts + np.where(lines, points // 2, middle)
         again = known[idx]
         vals[centres[again]] = fx[idx[again]]
         todo[centres[again]] = False
         if todo.any():
             vals[todo] = np.asarray(f(us[todo], vs[todo]))
         known[idx] = True  # each centre is now f there, or the search moves
-        at = 0
-        for s, (X, Y, line) in zip(idx, stencils, strict=True):
-            v = vals[at : at + X.size]
-            at += X.size
+        for s, at, size, line in zip(idx, starts, sizes, lines, strict=True):
+            v = vals[at : at + size]
             i = int(np.argmin(v))
             if line:
                 border = i in (0, points - 1)
             else:
                 border = i // points in (0, points - 1) or i % points in (0, points - 1)
             if v[i] < fx[s]:
-                x[s] = X[i], Y[i]
+                x[s] = us[at + i], vs[at + i]
                 fx[s] = v[i]
                 if not border:
                     h[s] = h[s] / 3.0
