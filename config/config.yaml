@@ -75,7 +75,7 @@ design:                # exoskeleton design (issue 11), computed by the area-map
   grid: 41             # starting map of the `design` command (points per axis); the
                        # pipeline starts from the area map's margin map
   starts: 3            # local searches from this many local minima of the map
-  rounds: 15           # largest number of rounds of each local pattern search
+  rounds: 12           # largest number of rounds of each local pattern search
   tau_max: 1.0         # delay margins searched over (0, tau_max] s
   gain_max: 50.0       # gain margins searched over factors [0, gain_max]
 

@@ -301,11 +301,16 @@ properties:
         maximum: 20
         default: 3
       rounds:
-        description: Largest number of rounds of each local pattern search.
+        description: >-
+          Largest number of rounds of each local pattern search. The exact
+          solves at a search's end finish it; over the 900 combinations of the
+          default study 12 rounds give the optima of 15 (alpha* within 1e-9
+          except 3: one higher by 6e-6, two lower), 10 or 8 end some searches
+          in another basin.
         type: integer
         minimum: 1
         maximum: 1000
-        default: 15
+        default: 12
       tau_max:
         description: Delay margins are searched over (0, tau_max] (s).
         $ref: "#/$defs/posnum"
