@@ -100,14 +100,29 @@ def _panel(ax, ds, name, var, cmap, norm, title):
             ls="none",
             label="not verified at α* + 1e-6",
         )
-    if i.size or beyond.any():
-        ax.legend(loc="upper right", fontsize=7)
     ax.set_xlim(*_edges(tb))
     ax.set_ylim(*_edges(te))
     ax.set_xlabel(label("tau_b"))
     ax.set_ylabel(label("tau_e"))
     ax.set_title(title, fontsize=9)
     return mesh
+
+
+def _legend(fig, axes: np.ndarray) -> None:
+    """One legend for the figure (below the panels) of the markers and hatches
+    the panels use, instead of one over the data of every panel."""
+    seen: dict[str, object] = {}
+    for ax in axes.flat:
+        for handle, text in zip(*ax.get_legend_handles_labels(), strict=True):
+            seen.setdefault(text, handle)
+    if seen:
+        fig.legend(
+            list(seen.values()),
+            list(seen),
+            loc="outside lower center",
+            ncols=len(seen),
+            fontsize=9,
+        )
 
 
 def _outer_labels(axes: np.ndarray) -> None:
@@ -175,6 +190,7 @@ def design(design: str) -> Figure:
         if shared:
             _colorbar(fig, meshes, axes[:, col], var, cmap, norm)
     _outer_labels(axes)
+    _legend(fig, axes)
     fig.suptitle(
         "Fastest-decay exoskeleton gains (first quadrant): smallest spectral "
         "abscissa α* and the gains that reach it; hatched: no stabilizing gains"
@@ -207,6 +223,7 @@ def design_margin(design: str) -> Figure:
     for ax in list(axes.flat)[len(names) :]:
         ax.set_visible(False)
     _outer_labels(axes)
+    _legend(fig, axes)
     _colorbar(fig, meshes, axes, var, cmap, norm)
     fig.suptitle(
         r"Delay margin of the fastest-decay gains: $\tau_e^+ - \tau_e$ "

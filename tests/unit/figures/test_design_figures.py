@@ -29,7 +29,10 @@ def design_file(tmp_path_factory):
         "alpha_opt": alpha,
         "Kpe_opt": rng.uniform(0, 10, shape) * np.array([1, 100, 1000])[:, None, None],
         "Kde_opt": rng.uniform(0, 5, shape),
-        "verified": np.ones(shape, np.int8),
+        "verified": np.where(np.arange(tb.size)[None, :, None] == 0, 0, 1).astype(
+            np.int8
+        )
+        * np.ones(shape, np.int8),
         "tau_e_extra": extra,
     }
     ds = xr.Dataset(
@@ -84,6 +87,11 @@ def test_design_shares_the_alpha_scale_and_labels_the_outer_panels(design_file):
             ax = panels[r, c]
             assert ax.get_xlabel() == (label("tau_b") if r == 2 else "")
             assert ax.get_ylabel() == (label("tau_e") if c == 0 else "")
+    # the unverified optima: one legend for the figure, none over the panels
+    assert all(ax.get_legend() is None for ax in panels.flat)
+    assert [t.get_text() for t in fig.legends[0].get_texts()] == [
+        "not verified at α* + 1e-6"
+    ]
     plt.close(fig)
 
 
@@ -104,4 +112,9 @@ def test_design_margin_one_scale_and_tau_b_axis_above_the_hidden_panel(design_fi
     assert panels[0, 0].get_xlabel() == ""
     assert panels[1, 0].get_xlabel() == label("tau_b")
     assert panels[0, 1].get_ylabel() == ""
+    assert all(ax.get_legend() is None for ax in panels.flat)
+    assert {t.get_text() for t in fig.legends[0].get_texts()} == {
+        "stable over the whole searched range",
+        "not verified at α* + 1e-6",
+    }
     plt.close(fig)
