@@ -52,6 +52,8 @@ if PLAN.design_enabled:
             csv="results/tables/design.csv",
         log:
             "logs/aggregate_design.log",
+        benchmark:
+            "benchmarks/aggregate_design.tsv"
         localrule: True
         conda:
             "../envs/delaystab.yaml"

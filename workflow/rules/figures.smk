@@ -13,6 +13,8 @@ for fig in PLAN.figures():
             report(fig.outputs, caption=f"../report/{fig.caption}", category="Figures"),
         log:
             f"logs/figures/{fig.name}.log",
+        benchmark:
+            f"benchmarks/figures/{fig.name}.tsv"
         localrule: True
         conda:
             "../envs/delaystab.yaml"
