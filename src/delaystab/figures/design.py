@@ -102,8 +102,6 @@ def _panel(ax, ds, name, var, cmap, norm, title):
         )
     ax.set_xlim(*_edges(tb))
     ax.set_ylim(*_edges(te))
-    ax.set_xlabel(label("tau_b"))
-    ax.set_ylabel(label("tau_e"))
     ax.set_title(title, fontsize=9)
     return mesh
 
@@ -133,13 +131,11 @@ def _outer_labels(axes: np.ndarray) -> None:
         for c in range(cols):
             ax = axes[r, c]
             below = axes[r + 1, c] if r + 1 < rows else None
-            bottom = below is None or not below.get_visible()
-            if not bottom:
-                ax.set_xlabel("")
-            else:
+            if below is None or not below.get_visible():
+                ax.set_xlabel(label("tau_b"))
                 ax.xaxis.set_tick_params(labelbottom=True)
-            if c > 0:
-                ax.set_ylabel("")
+            if c == 0:
+                ax.set_ylabel(label("tau_e"))
 
 
 def _colorbar(fig, meshes, axes, var, cmap, norm) -> None:

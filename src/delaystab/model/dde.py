@@ -189,11 +189,10 @@ class LinearDDE:
         term = self.check_term(term)
         x = _as_float_array("P", P)
         y = _as_float_array("D", D)
-        shape = self.shape
-        if not (x.shape == y.shape and shape in ((), x.shape)):
-            shape = np.broadcast_shapes(shape, x.shape, y.shape)
+        if x.shape == y.shape and self.shape in ((), x.shape):
+            shape = x.shape  # the common case, without numpy.broadcast_shapes
         else:
-            shape = x.shape
+            shape = np.broadcast_shapes(self.shape, x.shape, y.shape)
         full = (*shape, self.n_delays)
         # the searches build many small batches: every array is filled in place
         # (numpy.broadcast_to and copies cost more than the data there); only
