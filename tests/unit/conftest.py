@@ -7,6 +7,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from delaystab.model.dde import LinearDDE
 from delaystab.model.models import BodyConstants
 from delaystab.store.atomic import write_netcdf
 from delaystab.store.chunks import write_chunk
@@ -14,6 +15,21 @@ from delaystab.store.layout import chunk_file
 from delaystab.study.aggregate import aggregate
 from delaystab.study.areamap import chunk_attrs, chunk_fields, compute_chunk
 from delaystab.study.health import HealthTolerances
+
+
+def neutral_three_delay_batch(m: int, seed: int = 13) -> LinearDDE:
+    """``m`` seeded random neutral equations with three delays (0.1, 0.25, 0.4 s):
+    the engines' cases beyond the paper's two-delay retarded models."""
+    rng = np.random.default_rng(seed)
+    return LinearDDE(
+        c0=rng.uniform(-5, 5, m),
+        c1=rng.uniform(-2, 2, m),
+        delays=(0.1, 0.25, 0.4),
+        P=rng.uniform(-3, 3, (m, 3)),
+        D=rng.uniform(-1, 1, (m, 3)),
+        A=rng.uniform(-0.3, 0.3, (m, 3)),
+    )
+
 
 #: (tau_b, tau_e) of the small study: P0 stable and unstable-unassisted P2.
 SMALL_COMBOS = ((0.15, 0.06), (0.15, 0.1), (0.2, 0.06), (0.2, 0.1))

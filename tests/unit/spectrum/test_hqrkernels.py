@@ -19,6 +19,8 @@ from delaystab.spectrum import reduced
 from delaystab.spectrum.hqrkernels import hqr
 from delaystab.spectrum.reduced import reduced_operator
 
+from ..conftest import neutral_three_delay_batch
+
 
 def _assert_same_sets(ev: np.ndarray, T: np.ndarray) -> None:
     """Backward stability and agreement with LAPACK, per matrix.
@@ -69,19 +71,7 @@ def test_assisted_models_over_the_paper_ranges(modes):
 
 
 def test_neutral_equations_with_three_delays_and_the_p1_cluster():
-    rng = np.random.default_rng(13)
-    m = 200
-    _check(
-        LinearDDE(
-            c0=rng.uniform(-5, 5, m),
-            c1=rng.uniform(-2, 2, m),
-            delays=(0.1, 0.25, 0.4),
-            P=rng.uniform(-3, 3, (m, 3)),
-            D=rng.uniform(-1, 1, (m, 3)),
-            A=rng.uniform(-0.3, 0.3, (m, 3)),
-        ),
-        10,
-    )
+    _check(neutral_three_delay_batch(200), 10)
     # the triple real root of P1 (design issue): a cluster of Galerkin eigenvalues
     _check(assisted_model(1.8, 1.0, 0.2, 42.16224, -159.29653, 0.1).reshape(1), 14)
 

@@ -11,7 +11,6 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from delaystab.model.dde import LinearDDE
 from delaystab.model.models import assisted_model
 from delaystab.model.paper import TAU_B_RANGE, TAU_E_RANGE
 from delaystab.spectrum import reduced
@@ -24,6 +23,8 @@ from delaystab.spectrum.reduced import (
 from delaystab.spectrum.rightmost import rightmost
 from delaystab.spectrum.roots import top_upper
 from delaystab.spectrum.selectkernels import merge_top, polish_select, upper_top
+
+from ..conftest import neutral_three_delay_batch
 
 
 def _assert_identical(a, b) -> None:
@@ -124,16 +125,7 @@ def test_cluster_points_are_decided_by_the_numpy_rules(monkeypatch):
 
 
 def test_neutral_equations_with_three_delays():
-    rng = np.random.default_rng(13)
-    m = 150
-    dde = LinearDDE(
-        c0=rng.uniform(-5, 5, m),
-        c1=rng.uniform(-2, 2, m),
-        delays=(0.1, 0.25, 0.4),
-        P=rng.uniform(-3, 3, (m, 3)),
-        D=rng.uniform(-1, 1, (m, 3)),
-        A=rng.uniform(-0.3, 0.3, (m, 3)),
-    )
+    dde = neutral_three_delay_batch(150)
     red = reduced_operator(dde.delays, 10)
     gal = galerkin_candidates(dde, red, 4, eigensolver="lapack")
     np.testing.assert_array_equal(gal, galerkin_candidates(dde, red, 4, compiled=False))
