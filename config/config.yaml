@@ -70,7 +70,7 @@ tau_e_max:             # largest tolerable exoskeleton delay against tau_b
                        # change bisected to 1e-5 s; stabilizable intervals shorter
                        # than the scan step (10 ms) can be missed
 
-design:                # exoskeleton design (issue 11), computed by the area-map jobs
+design:                # exoskeleton design, computed by the area-map jobs
   enabled: true        # false: no design.nc / design.csv / design figures
   grid: 41             # starting map of the `design` command (points per axis); the
                        # pipeline starts from the area map's margin map

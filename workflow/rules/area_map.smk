@@ -39,7 +39,7 @@ rule aggregate_areas:
         "../../scripts/aggregate_areas.py"
 
 
-# Exoskeleton design (issue 11): the optimum of every combination, computed by
+# Exoskeleton design: the optimum of every combination, computed by
 # the area-map jobs (from their margin maps), stacked here. Only with
 # design.enabled.
 if PLAN.design_enabled:

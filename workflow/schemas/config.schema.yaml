@@ -268,7 +268,7 @@ properties:
         default: 100
   design:
     description: >
-      Exoskeleton design (issue 11): per (gains, tau_b, tau_e) of the area map,
+      Exoskeleton design: per (gains, tau_b, tau_e) of the area map,
       the first-quadrant gains of smallest spectral abscissa, its kind and
       certificate, and the tau_e, tau_b and gain margins there; computed by the
       area-map jobs from their margin maps (so editing a key here reruns them).

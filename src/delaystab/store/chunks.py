@@ -6,7 +6,7 @@ combination of the chunk); the closed-form boundary of combination ``i`` in
 an (m, 2) array of (K_pe, K_de) in N·m/rad and N·m·s/rad with NaN rows between
 pieces. Metadata of every dataset comes from :mod:`~delaystab.store.registry`.
 
-With the design outputs on (issue 11) a chunk also holds, per combination, the
+With the design outputs on, a chunk also holds, per combination, the
 optimum of :data:`DESIGN` (written only when given: files without them are the
 files of before, dataset for dataset).
 """

@@ -34,7 +34,7 @@ CONVERGENCE_TABLE = "tables/convergence.csv"
 TAU_E_MAX_TABLE = "tables/tau_e_max.csv"
 RECOVERY = "recovery.nc"
 RECOVERY_TABLE = "tables/recovery.csv"
-#: Exoskeleton design (issue 11): the optimum per combination and its margins.
+#: Exoskeleton design: the optimum per combination and its margins.
 DESIGN = "design.nc"
 DESIGN_TABLE = "tables/design.csv"
 

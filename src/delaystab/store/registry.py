@@ -178,7 +178,7 @@ VARIABLES = MappingProxyType(
             "exoskeleton derivative gain proven stable nearest to tau_e*",
             "N m s rad-1",
         ),
-        # exoskeleton design (issue 11): the optimum of each combination
+        # exoskeleton design: the optimum of each combination
         "Kpe_opt": Variable(
             "exoskeleton proportional gain of smallest spectral abscissa",
             "N m rad-1",

@@ -56,7 +56,7 @@ class AreaMapChunkSpec:
     window: str
     health_modes_offset: int
     constants: BodyConstants
-    #: the design settings (issue 11); all zero when the design is off, so that
+    #: the design settings; all zero when the design is off, so that
     #: its other keys do not rerun the jobs then
     design: DesignSettings
 
