@@ -26,14 +26,14 @@ default-resources:
   # Do NOT set cpus_per_task here: it would override every rule's `threads`.
   # The plugin requests `--cpus-per-task=<threads>` for each rule.
 
-# Threads per job of the expensive rule: a job runs this many worker threads over
+# Threads per job of the expensive rule: a job runs this many worker processes over
 # its combinations (results do not depend on it, bit for bit).
 set-threads:
   area_map_chunk: 2
 
 # Per-rule resources where they differ from the defaults above.
 set-resources:
-  # The expensive per-chunk rule (threads: 2 in the workflow). Each job
+  # The expensive per-chunk rule (its threads: set-threads above). Each job
   # should take minutes; tune `area_map.chunk_size` in your config to get
   # there, and raise runtime/memory here if your chunks are larger.
   area_map_chunk:
