@@ -1,5 +1,6 @@
 # Quick start:  make reproduce   (set up .venv, run the whole paper reproduction)
 #               make test        (set up .venv, lint, run the test suite)
+#               make docs        (the documentation site in site/)
 PYTHON ?= python3
 VENV   ?= .venv
 BIN    := $(VENV)/bin
@@ -10,7 +11,7 @@ KERNEL_SOURCES := $(wildcard src/delaystab/spectrum/*kernels.py src/delaystab/de
 JOBS   ?= 2
 
 .PHONY: setup reproduce report test test-fast test-slurm test-slurm-demo lint format bench \
-	clean-results
+	clean-results docs
 
 setup: $(STAMP) $(KSTAMP)
 
@@ -62,6 +63,18 @@ bench: setup
 
 clean-results:
 	rm -rf results .snakemake/incomplete
+
+# The documentation site (mkdocs, Material, API pages from the docstrings, the
+# tutorial rendered unexecuted) into site/; --strict: every warning is an error.
+# Needs no network once the `docs` extra is installed.
+DSTAMP := $(VENV)/.docs-installed
+
+$(DSTAMP): $(STAMP) pyproject.toml
+	$(BIN)/python -m pip install --quiet -e '.[docs]'
+	touch $(DSTAMP)
+
+docs: $(DSTAMP)
+	NO_MKDOCS_2_WARNING=1 $(BIN)/mkdocs build --strict
 
 # End-to-end test on a real single-node SLURM (needs root and apt; see
 # tests/cluster/README.md).

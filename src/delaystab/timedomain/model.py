@@ -205,6 +205,8 @@ class NonlinearModel:
 class Gains:
     """A batch of gain points: reflex and exoskeleton gains and torque limits.
 
+    All are broadcast to one batch shape (:attr:`shape`).
+
     Parameters
     ----------
     Kpb_bar, Kdb_bar : array_like
@@ -213,8 +215,6 @@ class Gains:
         Exoskeleton gains (N·m/rad, N·m·s/rad); 0 without exoskeleton.
     torque_limit : array_like
         Exoskeleton torque limit in N·m (> 0; ``inf``: none, the default).
-
-    All are broadcast to one batch shape (:attr:`shape`).
     """
 
     Kpb_bar: np.ndarray
