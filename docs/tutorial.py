@@ -157,7 +157,7 @@ from delaystab.store import open_margin_map, open_outline  # noqa: E402
 margin = open_margin_map("results", "P0", tau_b=0.15, tau_e=0.08)
 ring = open_outline("results", "P0", 0.15, 0.08)
 fig, ax = plt.subplots(figsize=(6, 4.5))
-margin.plot(ax=ax, cmap="RdBu_r", center=0.0)
+margin.plot(ax=ax, x="Kpe", cmap="RdBu_r", center=0.0)
 ax.plot(ring[:, 0], ring[:, 1], color="k", lw=1.5)
 ax.set_title("P0, τ_b = 0.15 s, τ_e = 0.08 s: margin map and outline")
 plt.show()
