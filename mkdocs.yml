@@ -4,6 +4,8 @@ site_description: Stability of delayed-feedback balance models (Sharafi & Uchida
 docs_dir: docs
 site_dir: site
 strict: true
+# plain file links, so that site/index.html can be browsed from disk
+use_directory_urls: false
 exclude_docs: |
   _hooks/
 hooks:
