@@ -6,6 +6,9 @@ site_dir: site
 strict: true
 # plain file links, so that site/index.html can be browsed from disk
 use_directory_urls: false
+validation:
+  links:
+    anchors: warn      # a link to a missing heading fails the strict build too
 exclude_docs: |
   _hooks/
 hooks:
