@@ -18,7 +18,7 @@
 #
 # 1. compute a stability chart of the assisted model and draw its **exact**
 #    boundary over it,
-# 2. run a tiny pipeline and open `results/` with xarray,
+# 2. run a tiny pipeline and open its results with xarray,
 # 3. design exoskeleton gains for a wearer and check their margins,
 # 4. simulate the nonlinear body released from a lean.
 #
@@ -117,10 +117,15 @@ assert abs(on_grid / region.area - 1) < 0.01
 # set over τ_b × τ_e for each gain set) and much more. Settings are merged key
 # by key over `config/config.yaml`; this one keeps the study tiny: one gain set,
 # 2 × 3 delays, coarse margin maps. Asking only for `results/areas.nc` runs only
-# the jobs it needs (a target goes *before* `--configfile`).
+# the jobs it needs (a target goes *before* `--configfile`). The run works in
+# its own folder, `tutorial-run/` (`-d`), so that it leaves your own `results/`
+# alone; with `-d` the defaults are named as the first config file. Everything
+# this tutorial writes goes there.
 
 # %%
-Path("tutorial.yaml").write_text(
+run = Path("tutorial-run")
+run.mkdir(exist_ok=True)
+(run / "tutorial.yaml").write_text(
     """\
 area_map:
   gains: [P0]
@@ -132,12 +137,14 @@ design:
   enabled: false
 """
 )
-cmd = [sys.executable, "-m", "snakemake", "-j2", "results/areas.nc"]
-run = subprocess.run([*cmd, "--configfile", "tutorial.yaml"], capture_output=True)
-assert run.returncode == 0, run.stderr.decode()[-3000:]
+cmd = [sys.executable, "-m", "snakemake", "-j2", "-d", str(run), "results/areas.nc"]
+configs = ["config/config.yaml", str(run / "tutorial.yaml")]
+done = subprocess.run([*cmd, "--configfile", *configs], capture_output=True)
+assert done.returncode == 0, done.stderr.decode()[-3000:]
 
 # %%
-ds = xr.open_dataset("results/areas.nc")
+results = run / "results"
+ds = xr.open_dataset(results / "areas.nc")
 ds.area.sel(gains="P0").to_pandas()  # exact areas, rows tau_b, columns tau_e
 
 # %% [markdown]
@@ -154,8 +161,8 @@ print("health flags:", ds.health.values.ravel())
 
 from delaystab.store import open_margin_map, open_outline  # noqa: E402
 
-margin = open_margin_map("results", "P0", tau_b=0.15, tau_e=0.08)
-ring = open_outline("results", "P0", 0.15, 0.08)
+margin = open_margin_map(results, "P0", tau_b=0.15, tau_e=0.08)
+ring = open_outline(results, "P0", 0.15, 0.08)
 fig, ax = plt.subplots(figsize=(6, 4.5))
 margin.plot(ax=ax, x="Kpe", cmap="RdBu_r", center=0.0)
 ax.plot(ring[:, 0], ring[:, 1], color="k", lw=1.5)
@@ -216,8 +223,10 @@ print(
 
 # %%
 lean = ["--theta0", "0.05", "--t-end", "10"]
-assisted = delaystab_cli("simulate", *wearer, *gains, *lean, "--out", "assisted.nc")
-alone = delaystab_cli("simulate", *wearer[:6], *lean, "--out", "alone.nc")
+out = ["--out", str(run / "assisted.nc")]
+assisted = delaystab_cli("simulate", *wearer, *gains, *lean, *out)
+out = ["--out", str(run / "alone.nc")]
+alone = delaystab_cli("simulate", *wearer[:6], *lean, *out)
 print("assisted:", assisted["outcome"], "| unassisted:", alone["outcome"])
 
 fig, ax = plt.subplots(figsize=(6, 3.5))
@@ -225,7 +234,7 @@ for name, label in (
     ("assisted.nc", "with the designed exoskeleton"),
     ("alone.nc", "reflex only"),
 ):
-    sway = xr.open_dataset(name)
+    sway = xr.open_dataset(run / name)
     ax.plot(sway.time, sway.theta, label=label)
 ax.set_xlabel("time t (s)")
 ax.set_ylabel("lean θ (rad)")

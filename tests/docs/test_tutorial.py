@@ -44,8 +44,11 @@ def test_the_tutorial_runs_as_a_notebook(tmp_path, monkeypatch):
         resources={"metadata": {"path": str(wd)}},
     )
     client.execute()
-    assert (wd / "results" / "areas.nc").is_file()
-    assert (wd / "assisted.nc").is_file() and (wd / "alone.nc").is_file()
+    written = {p.name for p in wd.iterdir()}
+    assert written == {"Snakefile", "config", "workflow", "scripts", "tutorial-run"}
+    run = wd / "tutorial-run"
+    assert (run / "results" / "areas.nc").is_file()
+    assert (run / "assisted.nc").is_file() and (run / "alone.nc").is_file()
     outputs = [o for c in notebook.cells if c.cell_type == "code" for o in c.outputs]
     assert not [o for o in outputs if o.output_type == "error"]
     figures = [o for o in outputs if "image/png" in o.get("data", {})]
