@@ -363,6 +363,15 @@ class DelaySystem:
             np.broadcast_to(g2, shape),
         )
 
+    def with_plane_tau(self, tau: float) -> DelaySystem:
+        """These systems with the plane delay :math:`\\tau_p` = ``tau`` (s, >= 0)."""
+        if self.plane is None:
+            raise ValueError("plane.tau: this system has no plane")
+        p = self.plane
+        new = self._replace(self.A0, self.A, self.B, self.g1, self.g2)
+        object.__setattr__(new, "plane", GainPlane(tau, p.b, p.c1, p.c2))
+        return new
+
     # ------------------------------------------------------ characteristic
     def plane_matrix(self) -> np.ndarray:
         """:math:`b\\,(g_1c_1 + g_2c_2)^\\mathsf{T}`, shape ``(*batch, n, n)``."""
