@@ -28,11 +28,26 @@ from .args import (
     linspace,
     output_file,
 )
+from .models import add_model_options, model_chosen, rightmost_model
 
 __all__ = ["register"]
 
 
+def _required(args: argparse.Namespace) -> None:
+    """The reflex options are required on the scalar path (argparse's message)."""
+    missing = [
+        opt
+        for attr, opt in (("tau_b", "--tau-b"), ("kpb", "--kpb"), ("kdb", "--kdb"))
+        if getattr(args, attr) is None
+    ]
+    if missing:
+        raise UsageError(f"the following arguments are required: {', '.join(missing)}")
+
+
 def _rightmost(args: argparse.Namespace) -> int:
+    if model_chosen(args):
+        return rightmost_model(args, emit, _rightmost_text)
+    _required(args)
     exo = bool(args.kpe or args.kde)
     if exo and args.tau_e is None:
         raise UsageError("--kpe/--kde need --tau-e")
@@ -154,9 +169,13 @@ def register(sub) -> None:
         "rightmost",
         help="rightmost characteristic root of eq. 27",
         description="Rightmost characteristic root of the assisted "
-        "model (eq. 27); the reflex model (eq. 23) without exoskeleton gains.",
+        "model (eq. 27); the reflex model (eq. 23) without exoskeleton gains. "
+        "With --model or --model-file: of that linear model (--tau-b, --kpb, "
+        "--kdb where the model has them; the exoskeleton plane --tau-e, --kpe, "
+        "--kde; --modes is the number of collocation intervals N).",
     )
-    add_reflex(p)
+    add_reflex(p, defaults=(None, None, None))
+    add_model_options(p)
     p.add_argument(
         "--tau-e",
         type=delay_or_zero,

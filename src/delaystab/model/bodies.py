@@ -110,10 +110,12 @@ _REFLEX = (
     Parameter("Kdb", "s/rad", 0.69, -100.0, 100.0, doc="activation gain K̄_db"),
 )
 
-#: Default reflex gains of the double pendulum (ankle, hip): a stable decentralized
-#: (diagonal) pair at tau_b = 0.1 s, found by a search (``docs/model.md``).
-DOUBLE_PENDULUM_KP = ((900.0, 0.0), (0.0, 300.0))
-DOUBLE_PENDULUM_KD = ((250.0, 0.0), (0.0, 60.0))
+#: Default reflex gains of the double pendulum (joint order ankle, hip): coupled
+#: (full) matrices, stable at tau_b = 0.1 s (a local search over K_D at this K_P;
+#: "Built-in models" in docs/model.md). No decentralized (diagonal, non-negative)
+#: pair stable at 0.1 s was found.
+DOUBLE_PENDULUM_KP = ((834.4, 154.3), (160.0, 137.8))
+DOUBLE_PENDULUM_KD = ((140.0, 31.0), (42.0, 26.0))
 
 _GAIN = 1e5
 

@@ -9,6 +9,7 @@
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Sequence
 
@@ -76,7 +77,7 @@ def bench_model(
     """Rightmost roots per second for model ``name`` over a square grid of
     exoskeleton gains (K_pe in 0..1000 N m/rad, K_de in 0..300 N m s/rad);
     the best of ``repeat`` runs of :func:`rightmost_system` on the whole batch."""
-    side = max(int(round(np.sqrt(points))), 1)
+    side = max(math.isqrt(int(points)), 1)
     kpe, kde = np.meshgrid(np.linspace(0, 1000, side), np.linspace(0, 300, side))
     system = build_model(name, params, tau_e=tau_e, gains=(0.0, 0.0))
     batch = system.with_gains(kpe, kde)

@@ -142,3 +142,12 @@ def test_every_parameter_has_a_unit_and_its_default_passes_its_range():
 def test_gains_without_plane_delay_are_refused():
     with pytest.raises(ValueError, match="gains: exoskeleton gains given without"):
         build_model("paper", gains=(1.0, 0.0))
+
+
+def test_double_pendulum_defaults_are_stable_at_tau_b_01_and_not_at_02():
+    from delaystab.spectrum.system import count_roots_right_of
+
+    # the argument principle on det Delta, independent of any discretization
+    assert count_roots_right_of(build_model("double-pendulum")) == 0
+    slow = build_model("double-pendulum", {"tau_b": 0.2})
+    assert count_roots_right_of(slow) > 0

@@ -1,0 +1,160 @@
+"""Options that choose a linear model: ``--model``, ``--param``, ``--model-file``.
+
+Without them a command runs the paper's scalar path unchanged. With them the
+command works on a :class:`~delaystab.model.system.DelaySystem`: ``--tau-b``,
+``--kpb``, ``--kdb`` keep their meaning where the model has them (``tau_b``,
+``Kpb``, ``Kdb``; a model file has none, the double pendulum has no scalar reflex
+gains), ``--tau-e`` is the plane delay (for a model file it overrides
+``plane.tau``) and ``--kpe``/``--kde`` are the plane gains.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+
+import numpy as np
+
+from ..model.bodies import MODELS, build_model
+from ..model.modelfile import read_model_file
+from ..model.system import DelaySystem
+from ..spectrum.system import rightmost_system, verify_system
+from .args import UsageError
+
+__all__ = [
+    "add_model_options",
+    "model_chosen",
+    "model_system",
+    "param",
+    "rightmost_model",
+]
+
+#: CLI options that map onto named model parameters.
+REFLEX_OPTIONS = (("tau_b", "--tau-b", "tau_b"), ("kpb", "--kpb", "Kpb"),
+                  ("kdb", "--kdb", "Kdb"))  # fmt: skip
+
+
+def param(text: str) -> tuple[str, object]:
+    """``NAME=VALUE`` with a JSON value (numbers, or lists for matrices)."""
+    name, sep, value = text.partition("=")
+    name = name.strip()
+    if not sep or not name:
+        raise argparse.ArgumentTypeError(
+            f"expected NAME=VALUE (a JSON value), got {text!r}"
+        )
+    try:
+        return name, json.loads(value)
+    except json.JSONDecodeError:
+        raise argparse.ArgumentTypeError(
+            f"{name}: the value {value!r} is not JSON (numbers, or lists of "
+            "lists for matrices, e.g. 'K_P=[[834.4, 154.3], [160.0, 137.8]]')"
+        ) from None
+
+
+def add_model_options(p: argparse.ArgumentParser) -> None:
+    """``--model NAME``, repeatable ``--param NAME=VALUE``, ``--model-file``."""
+    g = p.add_mutually_exclusive_group()
+    g.add_argument(
+        "--model",
+        choices=sorted(MODELS),
+        help="a built-in linear model (docs/model.md); without it and without "
+        "--model-file: the paper's eq. 27 on its scalar path",
+    )
+    g.add_argument(
+        "--model-file",
+        metavar="FILE.yaml",
+        help="a linear model written as YAML (docs/model.md, 'Model files')",
+    )
+    p.add_argument(
+        "--param",
+        type=param,
+        action="append",
+        default=[],
+        metavar="NAME=VALUE",
+        help="a parameter of --model (repeatable; JSON values, e.g. "
+        "'K_P=[[834.4, 154.3], [160.0, 137.8]]')",
+    )
+
+
+def model_chosen(args: argparse.Namespace) -> bool:
+    """Whether the command runs on a model of ``--model``/``--model-file``."""
+    return args.model is not None or args.model_file is not None
+
+
+def _plane_args(args: argparse.Namespace) -> tuple[float | None, tuple]:
+    gains = (getattr(args, "kpe", 0.0), getattr(args, "kde", 0.0))
+    return getattr(args, "tau_e", None), gains
+
+
+def model_system(args: argparse.Namespace) -> DelaySystem:
+    """The system chosen by ``--model``/``--model-file`` and the shared options."""
+    tau_e, gains = _plane_args(args)
+    exo = bool(np.any(gains[0]) or np.any(gains[1]))
+    if args.model_file is not None:
+        if args.param:
+            raise UsageError("--param: a model file has no named parameters")
+        for attr, opt, _ in REFLEX_OPTIONS:
+            if getattr(args, attr, None) is not None:
+                raise UsageError(
+                    f"{opt}: a model file has no named reflex parameters; write "
+                    "them into the file"
+                )
+        system = read_model_file(args.model_file).system
+        if tau_e is not None:
+            if system.plane is None:
+                raise UsageError("--tau-e: the model file has no plane")
+            system = system.with_plane_tau(tau_e)
+        if exo:
+            if system.plane is None:
+                raise UsageError("--kpe/--kde: the model file has no plane")
+            system = system.with_gains(*gains)
+        return system
+    params: dict[str, object] = {}
+    for name, value in args.param:
+        if name in params:
+            raise UsageError(f"--param: {name} given twice")
+        params[name] = value
+    names = {p.name for p in MODELS[args.model]}
+    for attr, opt, name in REFLEX_OPTIONS:
+        value = getattr(args, attr, None)
+        if value is None:
+            continue
+        if name not in names:
+            raise UsageError(
+                f"{opt}: the {args.model} model has no parameter {name} "
+                f"(its parameters: {', '.join(sorted(names))})"
+            )
+        if name in params:
+            raise UsageError(f"{opt}: given twice (also as --param {name}=...)")
+        params[name] = value
+    if exo and tau_e is None:
+        raise UsageError("--kpe/--kde need --tau-e")
+    try:
+        return build_model(
+            args.model, params, tau_e=tau_e if exo else None, gains=gains
+        )
+    except ValueError as err:
+        raise UsageError(f"--param: {err}") from None
+
+
+def rightmost_model(args: argparse.Namespace, emit, text_of) -> int:
+    """``rightmost`` on a chosen model; the JSON keys of the scalar path."""
+    system = model_system(args)
+    r = rightmost_system(system, args.modes)
+    check = verify_system(system, r)
+    lam = complex(r.root)
+    verified = bool(check.verified)
+    verdict = ("stable" if r.stable else "unstable") if verified else "unverified"
+    payload = {
+        "real": float(r.spectral_abscissa),
+        "imag": lam.imag,
+        "residual": float(r.residual),
+        "modes": args.modes,
+        "stable": bool(r.stable),
+        "flagged": bool(r.flagged),
+        "verified": verified,
+        "verdict": verdict,
+        "unstable_roots": int(check.unstable_roots),
+    }
+    emit(args, payload, text_of(r, check, lam, args.modes, verdict))
+    return 0

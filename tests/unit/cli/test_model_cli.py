@@ -1,0 +1,109 @@
+"""``rightmost`` on a chosen model: --model, --param, --model-file."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from delaystab import cli
+from delaystab.model import assisted_model
+from delaystab.spectrum.rightmost import rightmost
+
+from ..model.test_modelfile import EXAMPLE
+
+KEYS = {"real", "imag", "residual", "modes", "stable", "flagged", "verified",
+        "verdict", "unstable_roots"}  # fmt: skip
+
+
+def run(capsys, *argv: str) -> dict:
+    assert cli.main([*argv, "--json"]) == 0
+    return json.loads(capsys.readouterr().out)
+
+
+def fail(capsys, *argv: str) -> str:
+    try:
+        code = cli.main(list(argv))
+    except SystemExit as exc:
+        code = exc.code
+    err = capsys.readouterr().err.strip()
+    assert code == 2 and len(err.splitlines()) == 1, err
+    return err
+
+
+def test_paper_model_agrees_with_the_scalar_path(capsys):
+    args = ("--tau-b", "0.2", "--kpb", "3.5", "--kdb", "1.6", "--tau-e", "0.06",
+            "--kpe", "300", "--kde", "60")  # fmt: skip
+    scalar = run(capsys, "rightmost", *args)
+    vector = run(capsys, "rightmost", "--model", "paper", *args)
+    assert set(vector) == set(scalar) == KEYS
+    ref = rightmost(assisted_model(3.5, 1.6, 0.2, 300.0, 60.0, 0.06)).root
+    assert vector["real"] == pytest.approx(ref.real, abs=1e-10)
+    assert abs(vector["imag"]) == pytest.approx(abs(ref.imag), abs=1e-10)
+    assert vector["verdict"] == scalar["verdict"]
+
+
+def test_paper_defaults_are_p0_at_tau_b_02(capsys):
+    out = run(capsys, "rightmost", "--model", "paper")
+    ref = rightmost(assisted_model(2.13, 0.69, 0.2)).root
+    assert out["real"] == pytest.approx(ref.real, abs=1e-10)
+
+
+def test_activation_lag_is_a_param_and_slows_the_loop(capsys):
+    fast = run(capsys, "rightmost", "--model", "activation", "--param", "tau_a=0")
+    slow = run(capsys, "rightmost", "--model", "activation", "--param", "tau_a=0.05")
+    paper = run(capsys, "rightmost", "--model", "paper")
+    assert fast["real"] == pytest.approx(paper["real"], abs=1e-10)
+    assert slow["real"] != pytest.approx(paper["real"], abs=1e-3)
+
+
+def test_double_pendulum_with_matrix_params(capsys):
+    from delaystab.model.bodies import build_model
+    from delaystab.spectrum.system import polish
+
+    kp, kd = "[[834.4, 154.3], [160.0, 137.8]]", "[[200, 30], [30, 20]]"
+    out = run(capsys, "rightmost", "--model", "double-pendulum", "--tau-b", "0.1",
+              "--param", f"K_P={kp}", "--param", f"K_D={kd}")  # fmt: skip
+    sys = build_model(
+        "double-pendulum", {"tau_b": 0.1, "K_P": json.loads(kp), "K_D": json.loads(kd)}
+    )
+    lam = complex(out["real"], out["imag"])
+    root, _, conv = polish(sys, np.array(lam))
+    assert conv and abs(complex(root) - lam) < 1e-9
+    assert out["verified"]
+
+
+def test_model_file_and_plane_delay_override(tmp_path, capsys):
+    path = tmp_path / "eq27.yaml"
+    path.write_text(EXAMPLE)
+    out = run(capsys, "rightmost", "--model-file", str(path), "--tau-e", "0.05",
+              "--kpe", "200", "--kde", "50")  # fmt: skip
+    ref = rightmost(assisted_model(2.13, 0.69, 0.2, 200.0, 50.0, 0.05)).root
+    # the file's coefficients are rounded to 6 digits
+    assert out["real"] == pytest.approx(ref.real, abs=1e-4)
+    assert abs(out["imag"]) == pytest.approx(abs(ref.imag), abs=1e-4)
+
+
+def test_errors_name_the_option(tmp_path, capsys):
+    path = tmp_path / "eq27.yaml"
+    path.write_text(EXAMPLE)
+    assert "--tau-b" in fail(capsys, "rightmost", "--model-file", str(path),
+                             "--tau-b", "0.2")  # fmt: skip
+    assert "--kpe/--kde need --tau-e" in fail(
+        capsys, "rightmost", "--model", "paper", "--kpe", "5"
+    )
+    assert "given twice" in fail(
+        capsys, "rightmost", "--model", "paper", "--tau-b", "0.2", "--param",
+        "tau_b=0.1",
+    )  # fmt: skip
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("A0: [[0, 1], [1, 0]]\ndelays: [{tau: 0, A: [[0, 0], [1, 1]]}]\n")
+    assert "delays[0].tau: got 0; must be > 0" in fail(
+        capsys, "rightmost", "--model-file", str(bad)
+    )
+
+
+def test_scalar_path_still_requires_the_reflex_options(capsys):
+    err = fail(capsys, "rightmost", "--kpb", "1")
+    assert "the following arguments are required: --tau-b, --kdb" in err
