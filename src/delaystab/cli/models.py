@@ -19,10 +19,13 @@ from ..model.bodies import MODELS, build_model
 from ..model.modelfile import read_model_file
 from ..model.system import DelaySystem
 from ..spectrum.system import rightmost_system, verify_system
-from .args import UsageError
+from .args import MAX_EXO_GAIN, UsageError, bounded, delay_or_zero
 
 __all__ = [
     "add_model_options",
+    "add_plane_options",
+    "bench_models",
+    "convergence_model",
     "model_chosen",
     "model_system",
     "param",
@@ -157,4 +160,64 @@ def rightmost_model(args: argparse.Namespace, emit, text_of) -> int:
         "unstable_roots": int(check.unstable_roots),
     }
     emit(args, payload, text_of(r, check, lam, args.modes, verdict))
+    return 0
+
+
+def add_plane_options(p: argparse.ArgumentParser) -> None:
+    """``--tau-e``, ``--kpe``, ``--kde`` for a command that has no exoskeleton."""
+    p.add_argument(
+        "--tau-e",
+        type=delay_or_zero,
+        metavar="S",
+        help="with --model/--model-file: the plane (exoskeleton) delay in s",
+    )
+    for name in ("--kpe", "--kde"):
+        p.add_argument(
+            name,
+            type=bounded(MAX_EXO_GAIN),
+            default=0.0,
+            metavar="K",
+            help=f"with --model/--model-file: the plane gain {name[2:]}",
+        )
+
+
+def convergence_model(args: argparse.Namespace, emit) -> int:
+    """``convergence`` on a chosen model: error and rate per even N."""
+    from ..spectrum.systemcheck import convergence_rows
+
+    system = model_system(args)
+    rows = convergence_rows(system, range(2, args.max_modes + 1, 2))
+    payload = [
+        {"modes": r["nodes"], "size": r["size"], "error": r["error"],
+         "rate": r["rate"] if np.isfinite(r["rate"]) else None}
+        for r in rows
+    ]  # fmt: skip
+    root = complex(rows[0]["root_real"], rows[0]["root_imag"])
+    lines = [f"reference root {root.real:.12g} {root.imag:+.12g}j (Newton on det)"]
+    lines.append(
+        f"{'N':>3} {'size':>5} {'|lambda_N - lambda*|':>21} {'digits/node':>12}"
+    )
+    for r in rows:
+        lines.append(
+            f"{r['nodes']:3d} {r['size']:5d} {r['error']:21.3e} {r['rate']:12.2f}"
+        )
+    emit(args, payload, "\n".join(lines))
+    return 0
+
+
+def bench_models(args: argparse.Namespace, emit) -> int:
+    """``bench-models``: rightmost roots per second of every built-in model."""
+    from ..spectrum.systemcheck import bench_model
+
+    rows = [
+        bench_model(name, points=args.points, nodes=args.modes, repeat=args.repeat)
+        for name in sorted(MODELS)
+    ]
+    lines = [
+        f"{r['model']:>16}: {r['points_per_second']:9.0f} points/s "
+        f"({r['states']} states, N = {r['nodes']}, {r['points']} points, "
+        f"{r['seconds']:.3f} s)"
+        for r in rows
+    ]
+    emit(args, rows, "\n".join(lines))
     return 0

@@ -28,7 +28,14 @@ from .args import (
     linspace,
     output_file,
 )
-from .models import add_model_options, model_chosen, rightmost_model
+from .models import (
+    add_model_options,
+    add_plane_options,
+    bench_models,
+    convergence_model,
+    model_chosen,
+    rightmost_model,
+)
 
 __all__ = ["register"]
 
@@ -155,12 +162,24 @@ def _chart(args: argparse.Namespace) -> int:
 
 
 def _convergence(args: argparse.Namespace) -> int:
+    if model_chosen(args):
+        return convergence_model(args, emit)
+    tau_b, kpb, kdb = (
+        default if value is None else value
+        for value, default in zip(
+            (args.tau_b, args.kpb, args.kdb), (0.2, *REFLEX_POINTS["P0"]), strict=True
+        )
+    )
     modes = list(range(2, args.max_modes + 1))
-    rows = convergence_rows(reflex_model(args.kpb, args.kdb, args.tau_b), modes)
+    rows = convergence_rows(reflex_model(kpb, kdb, tau_b), modes)
     payload = [{"modes": n, "error": float(e)} for n, e in rows]
     text = "\n".join(f"N = {n:2d}  |D(lambda_N)| = {float(e):.3e}" for n, e in rows)
     emit(args, payload, text)
     return 0
+
+
+def _bench_models(args: argparse.Namespace) -> int:
+    return bench_models(args, emit)
 
 
 def register(sub) -> None:
@@ -231,9 +250,27 @@ def register(sub) -> None:
         "convergence",
         help="Fig. 3(a): |D(lambda_N)| against N",
         description="Residual of the rightmost Galerkin eigenvalue of "
-        "the reflex model for N = 2..MAX (Fig. 3a); default P0 at tau_b = 0.2 s.",
+        "the reflex model for N = 2..MAX (Fig. 3a); default P0 at tau_b = 0.2 s. "
+        "With --model or --model-file: the error of the rightmost collocation "
+        "eigenvalue of that model against the Newton-polished root for even N = "
+        "2..MAX, with the rate in digits per node.",
     )
-    add_reflex(p, defaults=(0.2, *REFLEX_POINTS["P0"]))
+    add_reflex(p, defaults=(None, None, None))
+    add_model_options(p)
+    add_plane_options(p)
     p.add_argument("--max-modes", type=integer(2, 64), default=20, metavar="N")
     add_json(p)
     p.set_defaults(func=_convergence)
+
+    p = sub.add_parser(
+        "bench-models",
+        help="rightmost roots per second of each built-in model",
+        description="Rightmost roots (collocation, Newton on det Delta; no "
+        "root count) per second over a square grid of exoskeleton gains, for "
+        "each built-in model, on one core.",
+    )
+    p.add_argument("--points", type=integer(1, 10**6), default=2500, metavar="P")
+    p.add_argument("--repeat", type=integer(1, 100), default=3, metavar="R")
+    add_modes(p)
+    add_json(p)
+    p.set_defaults(func=_bench_models)

@@ -107,3 +107,27 @@ def test_errors_name_the_option(tmp_path, capsys):
 def test_scalar_path_still_requires_the_reflex_options(capsys):
     err = fail(capsys, "rightmost", "--kpb", "1")
     assert "the following arguments are required: --tau-b, --kdb" in err
+
+
+def test_convergence_of_a_model_falls_to_rounding(capsys):
+    rows = run(capsys, "convergence", "--model", "activation", "--tau-e", "0.1",
+               "--kpe", "150", "--kde", "40", "--max-modes", "12")  # fmt: skip
+    assert [r["modes"] for r in rows] == [2, 4, 6, 8, 10, 12]
+    assert rows[0]["error"] > 1e-3 and rows[-1]["error"] < 1e-10
+    assert rows[0]["rate"] is None and rows[1]["rate"] > 1
+
+
+def test_convergence_without_model_is_todays_fig3a(capsys):
+    from delaystab.model import reflex_model
+    from delaystab.study.tables import convergence_rows
+
+    rows = run(capsys, "convergence", "--max-modes", "5")
+    ref = convergence_rows(reflex_model(2.13, 0.69, 0.2), [2, 3, 4, 5])
+    assert [(r["modes"], r["error"]) for r in rows] == [(n, float(e)) for n, e in ref]
+
+
+def test_bench_models_reports_every_built_in_model(capsys):
+    rows = run(capsys, "bench-models", "--points", "4", "--repeat", "1")
+    assert sorted(r["model"] for r in rows) == ["activation", "double-pendulum",
+                                                "paper"]  # fmt: skip
+    assert all(r["points"] == 4 and r["points_per_second"] > 0 for r in rows)
