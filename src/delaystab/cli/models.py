@@ -25,6 +25,7 @@ __all__ = [
     "add_model_options",
     "add_plane_options",
     "bench_models",
+    "chart_model",
     "convergence_model",
     "model_chosen",
     "model_system",
@@ -89,10 +90,16 @@ def _plane_args(args: argparse.Namespace) -> tuple[float | None, tuple]:
     return getattr(args, "tau_e", None), gains
 
 
-def model_system(args: argparse.Namespace) -> DelaySystem:
-    """The system chosen by ``--model``/``--model-file`` and the shared options."""
-    tau_e, gains = _plane_args(args)
-    exo = bool(np.any(gains[0]) or np.any(gains[1]))
+def model_system(args: argparse.Namespace, *, plane: bool = False) -> DelaySystem:
+    """The system chosen by ``--model``/``--model-file`` and the shared options.
+
+    ``plane=True``: the gains are set later (a chart), the plane is needed anyway.
+    """
+    if plane:
+        tau_e, gains = getattr(args, "tau_e", None), (0.0, 0.0)
+    else:
+        tau_e, gains = _plane_args(args)
+    exo = plane or bool(np.any(gains[0]) or np.any(gains[1]))
     if args.model_file is not None:
         if args.param:
             raise UsageError("--param: a model file has no named parameters")
@@ -110,7 +117,8 @@ def model_system(args: argparse.Namespace) -> DelaySystem:
         if exo:
             if system.plane is None:
                 raise UsageError("--kpe/--kde: the model file has no plane")
-            system = system.with_gains(*gains)
+            if not plane:
+                system = system.with_gains(*gains)
         return system
     params: dict[str, object] = {}
     for name, value in args.param:
@@ -131,7 +139,8 @@ def model_system(args: argparse.Namespace) -> DelaySystem:
             raise UsageError(f"{opt}: given twice (also as --param {name}=...)")
         params[name] = value
     if exo and tau_e is None:
-        raise UsageError("--kpe/--kde need --tau-e")
+        raise UsageError("--tau-e: the chart needs the plane delay" if plane
+                         else "--kpe/--kde need --tau-e")  # fmt: skip
     try:
         return build_model(
             args.model, params, tau_e=tau_e if exo else None, gains=gains
@@ -220,4 +229,28 @@ def bench_models(args: argparse.Namespace, emit) -> int:
         for r in rows
     ]
     emit(args, rows, "\n".join(lines))
+    return 0
+
+
+def chart_model(args: argparse.Namespace, emit, write_fields) -> int:
+    """``chart`` on a chosen model: rightmost root over its gain plane."""
+    from ..study.model_chart import model_chart_fields
+
+    system = model_system(args, plane=True)
+    if args.model_file is not None:
+        what = {"model": "model file", "model_file": str(args.model_file)}
+    else:
+        what = {"model": args.model, "model_params": json.dumps(dict(args.param))}
+    fields = model_chart_fields(
+        system, args.kpe, args.kde, nodes=args.modes, description=what
+    )
+    write_fields(fields, args.out)
+    alpha = fields.data_vars["spectral_abscissa"][1]
+    stable = float((alpha < 0).mean())
+    emit(
+        args,
+        {"out": str(args.out), "points": int(alpha.size), "stable_fraction": stable},
+        f"wrote {args.out}: {alpha.size} points, {100 * stable:.1f} % stable "
+        "(rightmost roots, not verified by a count)",
+    )
     return 0

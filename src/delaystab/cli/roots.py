@@ -32,6 +32,7 @@ from .models import (
     add_model_options,
     add_plane_options,
     bench_models,
+    chart_model,
     convergence_model,
     model_chosen,
     rightmost_model,
@@ -139,6 +140,9 @@ def _chart(args: argparse.Namespace) -> int:
     for name, axis in (("--kpe", args.kpe), ("--kde", args.kde)):
         if np.max(np.abs(axis)) > MAX_EXO_GAIN:
             raise UsageError(f"{name}: gains must be within +-{MAX_EXO_GAIN:g}")
+    if model_chosen(args):
+        return chart_model(args, emit, write_fields)
+    _required(args)
     # plain fields written by h5netcdf: the command imports no xarray or pandas
     fields = exoskeleton_chart_fields(
         args.kpb,
@@ -227,9 +231,12 @@ def register(sub) -> None:
         "chart",
         help="stability chart over (K_pe, K_de)",
         description="Rightmost root over an inclusive linspace grid of "
-        "exoskeleton gains, written as a NetCDF dataset.",
+        "exoskeleton gains, written as a NetCDF dataset. With --model or "
+        "--model-file: of that model over its gain plane (--tau-e is the plane "
+        "delay; --modes the collocation intervals N).",
     )
-    add_reflex(p)
+    add_reflex(p, defaults=(None, None, None))
+    add_model_options(p)
     add_exo_delay(p)
     for name, help_ in (
         ("--kpe", "K_pe axis in N m/rad"),

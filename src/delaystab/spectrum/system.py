@@ -181,6 +181,7 @@ def rightmost_system(
     k: int = 1,
     candidates: int = 4,
     rtol: float = 1e-2,
+    chunk: int = 1024,
 ) -> RightmostResult:
     """Rightmost characteristic roots of every system of a batch.
 
@@ -190,10 +191,34 @@ def rightmost_system(
     spurious). The reported root is the rightmost survivor; ``flagged`` marks the
     systems whose rightmost eigenvalue did not survive. ``residual`` is
     :math:`|\\det\\Delta|` at the root (for a scalar model in the form of
-    :meth:`DelaySystem.from_linear_dde` the same as :math:`|\\Delta|`).
+    :meth:`DelaySystem.from_linear_dde` the same as :math:`|\\Delta|`). A batch
+    larger than ``chunk`` systems goes through in blocks of ``chunk`` (bounded
+    memory: each system needs an :math:`n(N+1)` square matrix).
     """
     if k < 1:
         raise ValueError(f"k must be >= 1, got {k!r}")
+    if system.size > chunk:
+        flat = system.ravel()
+        parts = [
+            rightmost_system(flat[i : i + chunk], N, k=k, candidates=candidates,
+                             rtol=rtol, chunk=chunk)
+            for i in range(0, flat.size, chunk)
+        ]  # fmt: skip
+        shape = system.shape
+
+        def cat(name: str, tail: tuple[int, ...] = ()) -> np.ndarray:
+            joined = np.concatenate([getattr(p, name) for p in parts])
+            return joined.reshape(*shape, *tail)
+
+        return RightmostResult(
+            cat("galerkin", (k,)),
+            cat("roots", (k,)),
+            cat("residual"),
+            cat("root"),
+            cat("flagged"),
+            cat("essential"),
+            N,
+        )
     c = max(k, candidates)
     ev = system_eigenvalues(system, N)
     gal = top_upper(ev, c)

@@ -108,6 +108,13 @@ VARIABLES = MappingProxyType(
             r"$|\Delta(\lambda)|$",
             "1/s²",
         ),
+        "relative_residual": Variable(
+            "|det Delta| over the product of the row norms of Delta at the "
+            "polished root (vector models)",
+            "1",
+            r"$|\det\Delta| / \prod_i \|\Delta_{i\cdot}\|$",
+            "1",
+        ),
         "abs_D_lambda_N": Variable(
             "|Delta| at the rightmost Galerkin eigenvalue (no polishing)",
             "s-2",

@@ -131,3 +131,30 @@ def test_bench_models_reports_every_built_in_model(capsys):
     assert sorted(r["model"] for r in rows) == ["activation", "double-pendulum",
                                                 "paper"]  # fmt: skip
     assert all(r["points"] == 4 and r["points_per_second"] > 0 for r in rows)
+
+
+def test_chart_of_the_paper_model_equals_the_scalar_chart(tmp_path, capsys):
+    import xarray as xr
+
+    grid = ("--tau-e", "0.1", "--kpe", "0:1000:9", "--kde", "0:300:7")
+    scalar, vector = tmp_path / "s.nc", tmp_path / "v.nc"
+    run(capsys, "chart", "--tau-b", "0.2", "--kpb", "2.13", "--kdb", "0.69", *grid,
+        "--out", str(scalar))  # fmt: skip
+    out = run(capsys, "chart", "--model", "paper", *grid, "--out", str(vector))
+    assert out["points"] == 63
+    with xr.open_dataset(scalar) as s, xr.open_dataset(vector) as v:
+        assert v["spectral_abscissa"].dims == ("Kpe", "Kde")
+        np.testing.assert_allclose(
+            v["spectral_abscissa"].values, s["spectral_abscissa"].values, atol=1e-10
+        )
+        assert float(v["relative_residual"].max()) < 1e-12
+        assert v["relative_residual"].attrs["units"] == "1"
+
+
+def test_chart_of_a_model_file_needs_its_plane(tmp_path, capsys):
+    path = tmp_path / "noplane.yaml"
+    path.write_text("A0: [[0, 1], [9.81, 0]]\n")
+    out = str(tmp_path / "c.nc")
+    err = fail(capsys, "chart", "--model-file", str(path), "--tau-e", "0.1",
+               "--kpe", "0:10:3", "--kde", "0:10:3", "--out", out)  # fmt: skip
+    assert "--tau-e: the model file has no plane" in err

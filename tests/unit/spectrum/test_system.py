@@ -214,3 +214,14 @@ def test_convergence_is_geometric_to_rounding(name):
     assert min(errs) < 1e-10
     first = next(i for i, e in enumerate(errs) if e < 1e-10)
     assert all(e0 > e1 for e0, e1 in itertools.pairwise(errs[: first + 1]))
+
+
+def test_chunked_batch_equals_one_block():
+    sys = build_model("paper", tau_e=0.1).with_gains(
+        np.linspace(0, 800, 5)[:, None], np.linspace(0, 200, 3)
+    )
+    whole = rightmost_system(sys)
+    parts = rightmost_system(sys, chunk=4)
+    assert parts.root.shape == (5, 3)
+    np.testing.assert_allclose(parts.root, whole.root, rtol=0, atol=1e-12)
+    np.testing.assert_array_equal(parts.flagged, whole.flagged)

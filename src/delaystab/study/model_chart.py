@@ -1,0 +1,79 @@
+"""The ``chart`` margin map of any linear model over its gain plane.
+
+The rightmost root of a :class:`~delaystab.model.system.DelaySystem` over a grid of
+plane gains :math:`(g_1, g_2)` = :math:`(K_{pe}, K_{de})`, as plain fields with the
+variable names of the scalar chart (:mod:`~delaystab.study.chart_fields`), except
+that the residual is the scale-free ``relative_residual`` (the units of
+:math:`|\\det\\Delta|` depend on the model).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+
+import numpy as np
+
+from ..model.system import DelaySystem
+from ..spectrum.system import DEFAULT_NODES, relative_residual, rightmost_system
+from ..store.netcdf import Fields
+from ..store.provenance import provenance_attrs
+from ..store.registry import attrs
+
+__all__ = ["model_chart_fields"]
+
+
+def model_chart_fields(
+    system: DelaySystem,
+    Kpe,
+    Kde,
+    *,
+    nodes: int = DEFAULT_NODES,
+    description: Mapping[str, object] | None = None,
+) -> Fields:
+    """Rightmost root of ``system`` over the grid ``Kpe`` × ``Kde`` of plane gains.
+
+    Parameters
+    ----------
+    system : DelaySystem
+        One system with a gain plane (its own gains are replaced).
+    Kpe, Kde : array_like
+        The two gain axes (1-D), :math:`g_1` and :math:`g_2`.
+    nodes : int
+        Collocation intervals N.
+    description : mapping, optional
+        Extra dataset attributes (the model and its parameters).
+    """
+    if system.plane is None:
+        raise ValueError("plane: the model has no gain plane to chart")
+    if system.shape != ():
+        raise ValueError(f"system: one system, got batch shape {system.shape}")
+    kpe = np.asarray(Kpe, float)
+    kde = np.asarray(Kde, float)
+    P, D = np.meshgrid(kpe, kde, indexing="ij")
+    batch = system.with_gains(P, D)
+    res = rightmost_system(batch, nodes)
+    rel = relative_residual(batch, np.nan_to_num(res.root))
+    rel = np.where(np.isfinite(res.root), rel, np.nan)
+    dims = ("Kpe", "Kde")
+    return Fields(
+        {
+            "spectral_abscissa": (
+                dims,
+                res.spectral_abscissa,
+                attrs("spectral_abscissa"),
+            ),
+            "frequency": (dims, res.frequency, attrs("frequency")),
+            "relative_residual": (dims, rel, attrs("relative_residual")),
+            "flagged": (dims, res.flagged.astype(np.int8), attrs("flagged")),
+        },
+        {"Kpe": ("Kpe", kpe, attrs("Kpe")), "Kde": ("Kde", kde, attrs("Kde"))},
+        {
+            "title": "Stability chart of a linear delay model over its gain plane",
+            **dict(description or {}),
+            "states": system.n,
+            "plane_tau": system.plane.tau,
+            "Conventions": "CF-1.10",
+            "rightmost_method": "chebyshev collocation + Newton on det",
+            **provenance_attrs(modes=nodes, what="model_chart"),
+        },
+    )
