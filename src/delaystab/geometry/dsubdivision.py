@@ -33,6 +33,11 @@ curve by two. For large :math:`\\omega`, :math:`|G| = |R(i\\omega)| \\sim
 \\omega^2(1 - \\sum_k |A_k|)`, so the curve spirals outwards and a finite frequency
 bounds every visit to a bounded window (:func:`omega_bound`).
 
+The same curves for the gain plane of any vector system
+(:class:`~delaystab.model.system.DelaySystem` with a PD plane, ``term=None``):
+:mod:`~delaystab.geometry.planecurve` gives its points, line and frequency bound,
+and every function here takes such a system in place of ``(dde, term)``.
+
 Gains are reported in *user units* :math:`u = s\\,(c - o)` with a scale
 :math:`s` and an offset :math:`o` per axis (for the exoskeleton term
 :math:`K_{pe} = J P`, :math:`K_{de} = J D`; for the reflex term
@@ -46,8 +51,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..model.dde import LinearDDE
+from ..model.system import DelaySystem
 from ..spectrum.characteristic import characteristic, characteristic_derivative
 from .axes import GainAxes
+from .planecurve import plane_branch_points, plane_line_position, plane_omega_bound
 
 __all__ = [
     "BoundaryCurves",
@@ -103,6 +110,8 @@ def branch_points(dde: LinearDDE, term: int, omega) -> tuple[np.ndarray, np.ndar
         :math:`x = \\mathrm{Re}\\,G`, :math:`y = \\mathrm{Im}\\,G / \\omega` with
         :math:`G = R(i\\omega)e^{i\\omega\\tau_j}`.
     """
+    if isinstance(dde, DelaySystem):
+        return plane_branch_points(dde, omega)
     dde = _single(dde)
     term = dde.check_term(term)
     w = np.asarray(omega, float)
@@ -124,6 +133,8 @@ def branch_points(dde: LinearDDE, term: int, omega) -> tuple[np.ndarray, np.ndar
 
 def line_position(dde: LinearDDE, term: int) -> float:
     """:math:`x = R(0)`: where a real root crosses :math:`\\lambda = 0`."""
+    if isinstance(dde, DelaySystem):
+        return plane_line_position(dde)
     return float(remainder(dde, term, 0j).real)
 
 
@@ -161,6 +172,8 @@ def omega_bound(
         If :math:`a \\ge 1` (a neutral equation whose essential spectrum is not in
         the left half plane: no gains stabilize it and the curve need not spiral).
     """
+    if isinstance(dde, DelaySystem):
+        return plane_omega_bound(dde, window_model)
     dde = _single(dde)
     term = dde.check_term(term)
     a = float(np.sum(np.abs(dde.A)))
@@ -200,8 +213,8 @@ class BoundaryCurves:
         are :math:`\\pm i\\omega`.
     axes : GainAxes
         Units: ``user = scale * (coefficient - offset)``.
-    term : int
-        The delay term whose gains vary.
+    term : int or None
+        The delay term whose gains vary (``None``: the plane of a system).
     tau : float
         That term's delay in s.
     window : (xmin, xmax, ymin, ymax) or None
@@ -217,7 +230,7 @@ class BoundaryCurves:
     branches: tuple[np.ndarray, ...]
     omegas: tuple[np.ndarray, ...]
     axes: GainAxes
-    term: int
+    term: int | None
     tau: float
     window: tuple[float, float, float, float] | None
     omega_max: float
@@ -234,7 +247,7 @@ class BoundaryCurves:
             raise ValueError("the line is unbounded: give a window")
         return np.array([[self.line_x, win[2]], [self.line_x, win[3]]])
 
-    def refined(self, dde: LinearDDE) -> BoundaryCurves:
+    def refined(self, dde: LinearDDE | DelaySystem) -> BoundaryCurves:
         """The same curves with the midpoint (in ω) of every segment inserted."""
         branches, omegas = [], []
         for w in self.omegas:
@@ -263,7 +276,8 @@ class BoundaryCurves:
 
 def _pilot_step(dde: LinearDDE, omega_max: float) -> float:
     """Pilot frequency step: resolves the phase of every delay and of R."""
-    step = 0.05 / max(dde.delays)
+    tau = dde.tau_max if isinstance(dde, DelaySystem) else max(dde.delays)
+    step = 0.05 / tau
     return min(step, omega_max / 64.0)
 
 
@@ -290,10 +304,12 @@ def dsubdivision(
 
     Parameters
     ----------
-    dde : LinearDDE
+    dde : LinearDDE or DelaySystem
         One equation; its own :math:`P_j, D_j` are ignored (replaced by the gains).
-    term : int
-        Index of the delay term (into ``dde.delays``) whose gains vary.
+        Or one system with a PD gain plane (its gains are ignored).
+    term : int or None
+        Index of the delay term (into ``dde.delays``) whose gains vary; ignored for
+        a system.
     window : (xmin, xmax, ymin, ymax), optional
         Gain window in user units. With a window, :math:`\\omega_{max}` defaults to
         :func:`omega_bound` (the curve never re-enters beyond it) and only the
@@ -316,11 +332,16 @@ def dsubdivision(
     BoundaryCurves
     """
     dde = _single(dde)
-    term = dde.check_term(term)
+    if isinstance(dde, DelaySystem):
+        if dde.plane is None:
+            raise ValueError("plane: the system has no gain plane")
+        term, tau = None, dde.plane.tau
+    else:
+        term = dde.check_term(term)
+        tau = dde.delays[term]
     axes = axes or GainAxes()
     if not (np.isfinite(chord_tol) and chord_tol > 0):
         raise ValueError(f"chord_tol must be positive, got {chord_tol!r}")
-    tau = dde.delays[term]
     if window is not None:
         window = tuple(float(w) for w in window)
         if len(window) != 4 or not (window[0] < window[1] and window[2] < window[3]):

@@ -1,0 +1,205 @@
+"""The D-subdivision curve of the gain plane of a vector delay system.
+
+For a :class:`~delaystab.model.system.DelaySystem` with a gain plane,
+
+.. math::
+
+    \\det\\Delta(\\lambda) = R(\\lambda) + (g_1 q_1(\\lambda) + g_2 q_2(\\lambda))
+        e^{-\\lambda\\tau_p}.
+
+The plane is a *PD plane* when its second output is the rate of the first,
+:math:`q_2(\\lambda) = \\lambda q_1(\\lambda)` (the exoskeleton of every built-in
+model: :math:`c_2` picks the velocity whose position :math:`c_1` picks). Then
+:math:`\\det\\Delta = 0` reads :math:`g_1 + \\lambda g_2 = F(\\lambda)` with
+
+.. math:: F(\\lambda) = -\\frac{R(\\lambda)\\,e^{\\lambda\\tau_p}}{q_1(\\lambda)},
+
+and the boundary is, as for the scalar equation
+(:mod:`~delaystab.geometry.dsubdivision`), the line :math:`g_1 = F(0)` (a real
+root at 0) and the curve :math:`g_1 = \\mathrm{Re}\\,F(i\\omega)`,
+:math:`g_2 = \\mathrm{Im}\\,F(i\\omega)/\\omega` for :math:`\\omega > 0`, starting
+at :math:`(F(0), F'(0))`. For the scalar equation in the form of
+:meth:`~delaystab.model.system.DelaySystem.from_linear_dde`, :math:`F` is the
+scalar :math:`G = R(i\\omega)e^{i\\omega\\tau_j}` exactly. A plane that is not a PD
+plane is refused.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..model.system import DelaySystem
+
+__all__ = [
+    "check_pd_plane",
+    "plane_branch_points",
+    "plane_line_position",
+    "plane_omega_bound",
+    "plane_ratio",
+]
+
+#: Test points for :math:`q_2 = \\lambda q_1` (away from the axes).
+_PROBES = np.array([0.37 + 1.3j, -0.8 + 4.1j, 2.2 + 0.6j, 0.1 + 17.0j])
+
+
+def check_pd_plane(system: DelaySystem) -> DelaySystem:
+    """The system with its plane gains set to 0, after checking it is one system
+    with a PD plane (:math:`q_2 = \\lambda q_1`); a clear error otherwise."""
+    if system.shape != ():
+        raise ValueError(
+            f"the boundary is computed for one system, got batch shape {system.shape}"
+        )
+    if system.plane is None:
+        raise ValueError("plane: the system has no gain plane")
+    base = system.with_gains(0.0, 0.0)
+    _, q1, q2 = base.plane_functions(_PROBES)
+    scale = np.abs(q2) + np.abs(_PROBES * q1)
+    if np.any(np.abs(q2 - _PROBES * q1) > 1e-9 * scale) or not np.any(scale):
+        raise ValueError(
+            "plane: not a PD plane (q2(lambda) != lambda q1(lambda)): the closed-form "
+            "boundary needs c2 to pick the rate of what c1 picks"
+        )
+    return base
+
+
+def plane_ratio(base: DelaySystem, lam) -> np.ndarray:
+    """:math:`F(\\lambda) = -R(\\lambda)e^{\\lambda\\tau_p}/q_1(\\lambda)`."""
+    R, q1, _ = base.plane_functions(np.asarray(lam, complex))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return -R * np.exp(np.asarray(lam, complex) * base.plane.tau) / q1
+
+
+def _adjugate(M: np.ndarray) -> np.ndarray:
+    """Adjugate of a small square matrix by its cofactors (exact, any rank)."""
+    n = M.shape[0]
+    out = np.empty_like(M)
+    for i in range(n):
+        for j in range(n):
+            minor = np.delete(np.delete(M, j, axis=0), i, axis=1)
+            out[i, j] = (-1) ** (i + j) * np.linalg.det(minor)
+    return out
+
+
+def _at_zero(base: DelaySystem) -> tuple[float, float]:
+    """:math:`F(0)` and :math:`F'(0)` from Jacobi's formula
+    :math:`(\\det A)' = \\operatorname{tr}(\\operatorname{adj}(A)A')`."""
+    z = np.asarray(0j)
+    M0 = base.matrix(z, plane=False)
+    dM0 = base.matrix_derivative(z)  # the plane's gains are 0
+    n = base.n
+    p = base.plane
+    R = np.linalg.det(M0)
+    dR = np.trace(_adjugate(M0) @ dM0)
+    big = np.zeros((n + 1, n + 1), complex)
+    big[:n, :n] = M0
+    big[:n, n] = p.b
+    big[n, :n] = p.c1
+    dbig = np.zeros_like(big)
+    dbig[:n, :n] = dM0
+    q1 = -np.linalg.det(big)
+    dq1 = -np.trace(_adjugate(big) @ dbig)
+    if q1 == 0:
+        raise ValueError("plane: q1(0) = 0, the real-root line is not finite")
+    tau = p.tau
+    F0 = -R / q1
+    dF0 = -((dR + tau * R) * q1 - R * dq1) / q1**2
+    return float(F0.real), float(dF0.real)
+
+
+def plane_line_position(system: DelaySystem) -> float:
+    """:math:`g_1 = F(0)`: where a real root crosses :math:`\\lambda = 0`."""
+    return _at_zero(check_pd_plane(system))[0]
+
+
+def plane_branch_points(system: DelaySystem, omega) -> tuple[np.ndarray, np.ndarray]:
+    """Boundary points :math:`(g_1(\\omega), g_2(\\omega))` of the plane.
+
+    :math:`g_1 = \\mathrm{Re}\\,F(i\\omega)`, :math:`g_2 = \\mathrm{Im}\\,F(i\\omega)
+    /\\omega`; at :math:`\\omega = 0` the limit :math:`(F(0), F'(0))`.
+    """
+    base = check_pd_plane(system)
+    w = np.asarray(omega, float)
+    if np.any(w < 0) or not np.all(np.isfinite(w)):
+        raise ValueError("omega must be finite and >= 0")
+    G = plane_ratio(base, 1j * w)
+    x = G.real
+    zero = w == 0
+    with np.errstate(divide="ignore", invalid="ignore"):
+        y = np.where(zero, 0.0, G.imag / np.where(zero, 1.0, w))
+    if np.any(zero):
+        F0, dF0 = _at_zero(base)
+        x = np.where(zero, F0, x)
+        y = np.where(zero, dF0, y)
+    return x, y
+
+
+def _norm(a: np.ndarray) -> float:
+    return float(np.linalg.norm(a, 2))
+
+
+def plane_omega_bound(
+    system: DelaySystem, window_model: tuple[float, float, float, float]
+) -> float:
+    """A frequency beyond which the curve never enters the window.
+
+    With :math:`\\Delta_0(i\\omega) = i\\omega E(I - M)`,
+    :math:`\\|M\\| \\le m/\\omega`, :math:`m = \\|E^{-1}A_0\\| + \\sum_k
+    \\|E^{-1}A_k\\|`, the Neumann series gives, when :math:`c_1^\\mathsf{T}E^{-1}b =
+    0` (the gain's output is not driven directly by its input),
+
+    .. math::
+
+        \\Bigl|\\frac{q_1}{R}\\Bigr| = |c_1^\\mathsf{T}\\Delta_0^{-1}b|
+        \\le \\beta(\\omega) = \\frac{1}{\\omega}\\Bigl[\\frac{p}{\\omega} +
+        \\frac{\\|c_1\\|\\,\\|E^{-1}b\\|\\,m^2}{\\omega(\\omega - m)}\\Bigr],\\quad
+        p = |u^\\mathsf{T}A_0v| + \\sum_k|u^\\mathsf{T}A_kv|,
+
+    :math:`u = E^{-\\mathsf{T}}c_1`, :math:`v = E^{-1}b`, for :math:`\\omega > m`. A
+    point inside :math:`|g_1| \\le X, |g_2| \\le Y` has
+    :math:`|F(i\\omega)| \\le X + \\omega Y`, impossible once
+    :math:`\\beta(\\omega)(X + \\omega Y) < 1`; that product decreases on
+    :math:`(m, \\infty)`, so its crossing of 1 (bisection) is returned.
+
+    Raises
+    ------
+    ValueError
+        For neutral systems or :math:`c_1^\\mathsf{T}E^{-1}b \\ne 0` (no such bound:
+        give ``omega_max``).
+    """
+    base = check_pd_plane(system)
+    if base.is_neutral:
+        raise ValueError(
+            "neutral system: no frequency bound for the boundary; give omega_max"
+        )
+    E = base.E
+    p_ = base.plane
+    u = np.linalg.solve(E.T, p_.c1)
+    v = np.linalg.solve(E, p_.b)
+    if abs(p_.c1 @ v) > 1e-12 * np.linalg.norm(p_.c1) * np.linalg.norm(v):
+        raise ValueError(
+            "plane: c1^T E^-1 b != 0, no frequency bound for the boundary; give "
+            "omega_max"
+        )
+    mats = [base.A0, *base.A]
+    m = sum(_norm(np.linalg.solve(E, a)) for a in mats)
+    p = sum(abs(u @ a @ v) for a in mats)
+    K = np.linalg.norm(p_.c1) * np.linalg.norm(v) * m**2
+    x0, x1, y0, y1 = window_model
+    X = max(abs(x0), abs(x1))
+    Y = max(abs(y0), abs(y1))
+
+    def h(w: float) -> float:
+        return (X + w * Y) * (p / w + K / (w * (w - m))) / w
+
+    lo = m * (1 + 1e-9) + 1e-12
+    hi = max(2 * lo, 1.0)
+    while h(hi) >= 1:
+        hi *= 2
+        if hi > 1e12:
+            raise ValueError("no frequency bound below 1e12 rad/s; give omega_max")
+    if h(lo) < 1:
+        return lo
+    for _ in range(200):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if h(mid) >= 1 else (lo, mid)
+    return hi
