@@ -19,8 +19,11 @@ from shapely.geometry import LineString, MultiPolygon, Polygon
 from shapely.ops import polylabel
 
 from ..model.dde import LinearDDE
+from ..model.system import DelaySystem
 from ..spectrum.rightmost import rightmost
 from ..spectrum.rootcount import MAX_COUNT_SAMPLES, count_roots_right_of
+from ..spectrum.system import count_roots_right_of as count_system_roots
+from ..spectrum.system import rightmost_system
 from .axes import GainAxes
 from .dsubdivision import BoundaryCurves, dsubdivision
 
@@ -36,6 +39,8 @@ def count_unstable(dde: LinearDDE, term: int, axes: GainAxes, u, v) -> np.ndarra
     with :class:`~delaystab.spectrum.rootcount.WorkLimitError`.
     """
     x, y = axes.to_model(u, v)
+    if isinstance(dde, DelaySystem):  # the plane of a vector system: det Delta
+        return count_system_roots(dde.with_gains(x, y), 0.0)
     return count_roots_right_of(
         dde.with_term(term, x, y), 0.0, max_samples=MAX_COUNT_SAMPLES
     )
@@ -120,7 +125,10 @@ def _classify(
         c = int(np.asarray(count_unstable(dde, term, axes, uu, vv)).reshape(-1)[0])
         if c < 0:
             x, y = axes.to_model(uu, vv)
-            r = rightmost(dde.with_term(term, x, y))
+            if isinstance(dde, DelaySystem):
+                r = rightmost_system(dde.with_gains(x, y))
+            else:
+                r = rightmost(dde.with_term(term, x, y))
             c = 0 if bool(r.stable) and not bool(r.flagged) else 1
         counts[i] = c
     return counts

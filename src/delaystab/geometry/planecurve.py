@@ -137,26 +137,51 @@ def _norm(a: np.ndarray) -> float:
     return float(np.linalg.norm(a, 2))
 
 
+def _balance(B: np.ndarray, sweeps: int = 30) -> np.ndarray:
+    """Diagonal scaling d (powers of 2) with row and column sums of
+    :math:`D^{-1}BD` balanced (Osborne 1960; as LAPACK's ``gebal``)."""
+    n = B.shape[0]
+    d = np.ones(n)
+    for _ in range(sweeps):
+        done = True
+        for i in range(n):
+            S = B * d[None, :] / d[:, None]
+            col = np.sum(np.abs(S[:, i])) - abs(S[i, i])
+            row = np.sum(np.abs(S[i, :])) - abs(S[i, i])
+            if col == 0 or row == 0:
+                continue
+            f = 2.0 ** np.round(0.5 * np.log2(row / col))
+            if f != 1.0:
+                d[i] *= f
+                done = False
+        if done:
+            break
+    return d
+
+
 def plane_omega_bound(
     system: DelaySystem, window_model: tuple[float, float, float, float]
 ) -> float:
     """A frequency beyond which the curve never enters the window.
 
     With :math:`\\Delta_0(i\\omega) = i\\omega E(I - M)`,
-    :math:`\\|M\\| \\le m/\\omega`, :math:`m = \\|E^{-1}A_0\\| + \\sum_k
-    \\|E^{-1}A_k\\|`, the Neumann series gives, when :math:`c_1^\\mathsf{T}E^{-1}b =
-    0` (the gain's output is not driven directly by its input),
+    :math:`M = E^{-1}N(\\omega)/(i\\omega)`, :math:`N = A_0 + \\sum_k A_k
+    e^{-i\\omega\\tau_k}` and :math:`\\|M\\| \\le m/\\omega`,
+    :math:`m = \\sum\\|E^{-1}A\\|` over :math:`A_0, A_k` (after a diagonal
+    balancing of the state, which leaves :math:`q_1/R` unchanged), the Neumann
+    series to order r = n + 2 gives, when :math:`c_1^\\mathsf{T}E^{-1}b = 0`,
 
     .. math::
 
         \\Bigl|\\frac{q_1}{R}\\Bigr| = |c_1^\\mathsf{T}\\Delta_0^{-1}b|
-        \\le \\beta(\\omega) = \\frac{1}{\\omega}\\Bigl[\\frac{p}{\\omega} +
-        \\frac{\\|c_1\\|\\,\\|E^{-1}b\\|\\,m^2}{\\omega(\\omega - m)}\\Bigr],\\quad
-        p = |u^\\mathsf{T}A_0v| + \\sum_k|u^\\mathsf{T}A_kv|,
+        \\le \\beta(\\omega) = \\frac{1}{\\omega}\\Bigl[\\sum_{k=1}^{r-1}
+        \\frac{P_k}{\\omega^k} + \\frac{\\|c_1\\|\\,\\|E^{-1}b\\|\\,m^r}
+        {\\omega^{r-1}(\\omega - m)}\\Bigr],
 
-    :math:`u = E^{-\\mathsf{T}}c_1`, :math:`v = E^{-1}b`, for :math:`\\omega > m`. A
-    point inside :math:`|g_1| \\le X, |g_2| \\le Y` has
-    :math:`|F(i\\omega)| \\le X + \\omega Y`, impossible once
+    :math:`P_k` the sum of :math:`|c_1^\\mathsf{T}E^{-1}A_{a_1}\\cdots
+    E^{-1}A_{a_k}E^{-1}b|` over all products of k of the matrices, for
+    :math:`\\omega > m`. A point inside :math:`|g_1| \\le X, |g_2| \\le Y` has
+    :math:`|F(i\\omega)| = |R/q_1| \\le X + \\omega Y`, impossible once
     :math:`\\beta(\\omega)(X + \\omega Y) < 1`; that product decreases on
     :math:`(m, \\infty)`, so its crossing of 1 (bisection) is returned.
 
@@ -173,23 +198,36 @@ def plane_omega_bound(
         )
     E = base.E
     p_ = base.plane
-    u = np.linalg.solve(E.T, p_.c1)
+    c = p_.c1
     v = np.linalg.solve(E, p_.b)
-    if abs(p_.c1 @ v) > 1e-12 * np.linalg.norm(p_.c1) * np.linalg.norm(v):
+    if abs(c @ v) > 1e-12 * np.linalg.norm(c) * np.linalg.norm(v):
         raise ValueError(
             "plane: c1^T E^-1 b != 0, no frequency bound for the boundary; give "
             "omega_max"
         )
-    mats = [base.A0, *base.A]
-    m = sum(_norm(np.linalg.solve(E, a)) for a in mats)
-    p = sum(abs(u @ a @ v) for a in mats)
-    K = np.linalg.norm(p_.c1) * np.linalg.norm(v) * m**2
+    mats = [np.linalg.solve(E, a) for a in (base.A0, *base.A)]
+    # q1/R is invariant under a diagonal change of state x = T x'; balance the
+    # matrices (Osborne's iteration) so that m is not inflated by badly scaled
+    # states (e.g. a torque state of 1e4 N m next to angles)
+    d = _balance(sum(np.abs(a) for a in mats))
+    mats = [a * d[None, :] / d[:, None] for a in mats]
+    cs, vs = c * d, v / d
+    m = sum(_norm(a) for a in mats)
+    order = base.n + 2
+    # P_k = sum over products of k matrices |c^T A_a1 ... A_ak v| (invariant)
+    P = []
+    vecs = [vs]
+    for _ in range(1, order):
+        vecs = [a @ w for a in mats for w in vecs]
+        P.append(sum(abs(cs @ w) for w in vecs))
+    K = np.linalg.norm(cs) * np.linalg.norm(vs) * m**order
     x0, x1, y0, y1 = window_model
     X = max(abs(x0), abs(x1))
     Y = max(abs(y0), abs(y1))
 
     def h(w: float) -> float:
-        return (X + w * Y) * (p / w + K / (w * (w - m))) / w
+        series = sum(Pk / w ** (k + 1) for k, Pk in enumerate(P))
+        return (X + w * Y) * (series + K / (w ** (order - 1) * (w - m))) / w
 
     lo = m * (1 + 1e-9) + 1e-12
     hi = max(2 * lo, 1.0)

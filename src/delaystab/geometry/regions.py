@@ -26,6 +26,7 @@ from shapely.geometry import MultiPolygon, Polygon, box
 
 from ..model.dde import LinearDDE
 from ..model.models import BodyConstants, assisted_model
+from ..model.system import DelaySystem
 from .arrangement import Pass, run_pass
 from .axes import WINDOWS, GainAxes, exoskeleton_scale
 from .dsubdivision import BoundaryCurves, branch_points, line_position
@@ -115,11 +116,35 @@ def _initial_frame(dde, term, axes, kind, clip) -> tuple[float, float, float, fl
     half turn (and of the frequencies of the other terms), or the clip box."""
     if clip is not None:
         return tuple(float(c) for c in clip)
+    if isinstance(dde, DelaySystem):
+        return _system_frame(dde, axes, kind)
     tau = dde.delays[term]
     w1 = first_turn(tau, dde, term)
     w = np.linspace(0.0, w1, 2001)
     x, y = branch_points(dde, term, w)
     return frame_from_branch(x, y, line_position(dde, term), tau, axes, kind)
+
+
+def _system_frame(system: DelaySystem, axes, kind):
+    """:func:`_initial_frame` for the PD plane of a vector system: the gains
+    scaled by :math:`s = 1/|q_1(0)|` play the role of the scalar coefficients
+    (for eq. 27, :math:`q_1 = 1/J`), and the stable side of the line is where
+    :math:`\\det\\Delta(0)` has the sign of :math:`\\det E`."""
+    tau = system.plane.tau
+    _, q1, _ = system.with_gains(0.0, 0.0).plane_functions(np.asarray(0j))
+    q0 = float(np.real(q1))
+    if q0 == 0:
+        raise ValueError("plane: q1(0) = 0, the real-root line is not finite")
+    s = 1.0 / abs(q0)
+    mats = [system.A0, *system.A]
+    b = sum(float(np.linalg.norm(np.linalg.solve(system.E, a), 2)) for a in mats)
+    w1 = max(math.pi / max(tau, 1e-3), math.sqrt(b))
+    w = np.linspace(0.0, w1, 2001)
+    x, y = branch_points(system, None, w)
+    right = q0 * float(np.linalg.det(system.E)) > 0
+    return frame_from_branch(
+        x, y, line_position(system, None), tau, axes, kind, right=right, scale=s
+    )
 
 
 def first_turn(tau: float, dde: LinearDDE, term: int) -> float:
@@ -133,14 +158,17 @@ def first_turn(tau: float, dde: LinearDDE, term: int) -> float:
     return max(math.pi / tau, math.sqrt(b0 / q) + b1 / q)
 
 
-def frame_from_branch(x, y, line_x, tau, axes, kind):
+def frame_from_branch(x, y, line_x, tau, axes, kind, *, right=None, scale=1.0):
     """The frame of :func:`_initial_frame` from the branch's points ``(x, y)``
-    (coefficient units) over its first half turn and the line ``x = line_x``."""
+    (coefficient units) over its first half turn and the line ``x = line_x``
+    (``right``: the stable side is the larger user x; ``scale``: coefficient units
+    per unit of the delayed-PD estimate below, for a vector system's plane)."""
     u, v = axes.to_user(x, y)
     lx = float(axes.to_user(line_x, 0.0)[0])
     # A stable point has Delta(0) = R(0) - x < 0 (else a real root > 0): it lies on
     # the side of the line x = R(0) where x is larger.
-    right = axes.scale[0] > 0
+    if right is None:
+        right = axes.scale[0] > 0
     keep = u >= lx if right else u <= lx
     u = np.append(u[keep], lx)
     v = v[keep] if keep.any() else v
@@ -148,7 +176,7 @@ def frame_from_branch(x, y, line_x, tau, axes, kind):
     if kind == "first-quadrant":
         # at least the extent of the pure delayed-PD region of this term
         # (x up to ~0.55/tau^2, y up to ~pi/(2 tau) in coefficient units)
-        su, sv = axes.to_user(0.6 / tau**2, math.pi / (2.0 * tau))
+        su, sv = axes.to_user(scale * 0.6 / tau**2, scale * math.pi / (2.0 * tau))
         x1 = max(x1, abs(float(su)))
         y1 = max(y1, abs(float(sv)))
         return (0.0, 1.05 * x1, 0.0, 1.05 * y1)
@@ -244,10 +272,12 @@ def stable_region(
 
     Parameters
     ----------
-    dde : LinearDDE
-        One equation; its own :math:`P_j, D_j` are ignored.
-    term : int
-        Index of the delay term whose gains vary.
+    dde : LinearDDE or DelaySystem
+        One equation; its own :math:`P_j, D_j` are ignored. Or one vector system
+        with a PD gain plane (its gains are ignored; faces are classified by the
+        argument principle on :math:`\\det\\Delta`).
+    term : int or None
+        Index of the delay term whose gains vary (``None`` for a system).
     scale : (float, float)
         User units per coefficient unit (ignored when ``axes`` is given), e.g.
         ``(J, J)`` for :math:`K_{pb} = J P_j` of the pendulum (Fig. 2) or
@@ -316,6 +346,15 @@ def _check_region_args(dde, scale, window, clip, axes, rtol):
         raise ValueError(f"window must be one of {WINDOWS}, got {window!r}")
     if not (np.isfinite(rtol) and rtol > 0):
         raise ValueError(f"rtol must be positive, got {rtol!r}")
+    if isinstance(dde, DelaySystem):
+        if dde.plane is None:
+            raise ValueError("plane: the system has no gain plane")
+        if float(dde.essential_abscissa()) >= 0:
+            raise ValueError(
+                "the neutral system's essential spectrum reaches Re >= 0: it is "
+                "unstable for all plane gains"
+            )
+        return kind, axes, clip
     a = float(np.sum(np.abs(dde.A)))
     if a >= 1:
         raise ValueError(

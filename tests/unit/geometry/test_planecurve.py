@@ -63,10 +63,14 @@ def test_branch_starts_at_its_limit_on_the_line():
     assert y[1] == pytest.approx(y[0], rel=1e-5, abs=1e-4)
 
 
-@pytest.mark.parametrize("name", ["paper", "double-pendulum", "activation"])
-def test_beyond_the_bound_the_curve_stays_outside_the_window(name):
+@pytest.mark.parametrize(
+    ("name", "params"),
+    [("paper", {}), ("double-pendulum", {}), ("activation", {}),
+     ("paper", {"tau_d": 0.02})],
+)  # fmt: skip
+def test_beyond_the_bound_the_curve_stays_outside_the_window(name, params):
     window = (-500.0, 2000.0, -100.0, 400.0)
-    sys = build_model(name, tau_e=0.1)
+    sys = build_model(name, params, tau_e=0.1)
     om = omega_bound(sys, None, window)
     assert np.isfinite(om) and om > 0
     w = np.linspace(om, 20 * om, 200_001)
@@ -92,3 +96,39 @@ def test_neutral_system_needs_an_explicit_frequency_range():
         dsubdivision(sys, None, (0, 10, 0, 10))
     curves = dsubdivision(sys, None, (0, 10, 0, 10), omega_max=50.0)
     assert curves.omega_max == 50.0
+
+
+def exo_axes():
+    from delaystab.geometry.axes import GainAxes
+
+    base = exoskeleton_scale()
+    return GainAxes((1.0, 1.0), names=base.names, units=base.units)
+
+
+def test_paper_system_region_has_the_scalar_area():
+    from delaystab.geometry.regions import exoskeleton_region, stable_region
+
+    scalar = exoskeleton_region(2.13, 0.69, 0.2, 0.1)
+    sys = build_model("paper", tau_e=0.1)
+    vector = stable_region(sys, None, window="first-quadrant", axes=exo_axes())
+    assert vector.area == pytest.approx(scalar.area, rel=1e-9)
+    assert vector.unstable_roots == scalar.unstable_roots
+
+
+def test_double_pendulum_region_agrees_with_rightmost_roots_off_its_boundary():
+    import shapely
+
+    from delaystab.geometry.regions import stable_region
+    from delaystab.spectrum.system import rightmost_system
+
+    sys = build_model("double-pendulum", tau_e=0.1)
+    r = stable_region(sys, None, window="first-quadrant", axes=exo_axes(), rtol=1e-4)
+    assert r.area > 0
+    x0, x1, y0, y1 = r.bbox
+    X, Y = np.meshgrid(np.linspace(x0, x1, 30), np.linspace(y0, y1, 30), indexing="ij")
+    alpha = rightmost_system(sys.with_gains(X, Y)).spectral_abscissa
+    pts = shapely.points(X.ravel(), Y.ravel())
+    inside = shapely.contains(r.polygons, pts)
+    far = shapely.distance(r.polygons.boundary, pts) > 1e-3 * (x1 - x0)
+    np.testing.assert_array_equal(inside[far], (alpha.ravel() < 0)[far])
+    assert far.sum() > 800
