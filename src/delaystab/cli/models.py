@@ -28,8 +28,11 @@ __all__ = [
     "chart_model",
     "convergence_model",
     "model_chosen",
+    "model_description",
     "model_system",
     "param",
+    "region_model",
+    "require_reflex",
     "rightmost_model",
 ]
 
@@ -53,6 +56,13 @@ def param(text: str) -> tuple[str, object]:
             f"{name}: the value {value!r} is not JSON (numbers, or lists of "
             "lists for matrices, e.g. 'K_P=[[834.4, 154.3], [160.0, 137.8]]')"
         ) from None
+
+
+def require_reflex(args: argparse.Namespace) -> None:
+    """The reflex options are required on the scalar path (argparse's message)."""
+    missing = [opt for attr, opt, _ in REFLEX_OPTIONS if getattr(args, attr) is None]
+    if missing:
+        raise UsageError(f"the following arguments are required: {', '.join(missing)}")
 
 
 def add_model_options(p: argparse.ArgumentParser) -> None:
@@ -237,10 +247,7 @@ def chart_model(args: argparse.Namespace, emit, write_fields) -> int:
     from ..study.model_chart import model_chart_fields
 
     system = model_system(args, plane=True)
-    if args.model_file is not None:
-        what = {"model": "model file", "model_file": str(args.model_file)}
-    else:
-        what = {"model": args.model, "model_params": json.dumps(dict(args.param))}
+    what = model_description(args)
     fields = model_chart_fields(
         system, args.kpe, args.kde, nodes=args.modes, description=what
     )
@@ -254,3 +261,23 @@ def chart_model(args: argparse.Namespace, emit, write_fields) -> int:
         "(rightmost roots, not verified by a count)",
     )
     return 0
+
+
+def region_model(args: argparse.Namespace):
+    """The exact stable set of a chosen model's gain plane (``area``,
+    ``boundary``), in (K_pe, K_de): the plane gains of the built-in models."""
+    from ..geometry.axes import GainAxes, exoskeleton_scale
+    from ..geometry.regions import stable_region
+
+    system = model_system(args, plane=True)
+    base = exoskeleton_scale()
+    axes = GainAxes((1.0, 1.0), names=base.names, units=base.units)
+    rtol = getattr(args, "rtol", 1e-6)
+    return stable_region(system, None, window=args.window, axes=axes, rtol=rtol)
+
+
+def model_description(args: argparse.Namespace) -> dict[str, str]:
+    """Dataset attributes naming the chosen model."""
+    if args.model_file is not None:
+        return {"model": "model file", "model_file": str(args.model_file)}
+    return {"model": args.model, "model_params": json.dumps(dict(args.param))}

@@ -22,6 +22,13 @@ from .args import (
     output_file,
     within,
 )
+from .models import (
+    add_model_options,
+    model_chosen,
+    model_description,
+    region_model,
+    require_reflex,
+)
 
 rtol = within(1e-9, 0.1)
 tolerance = within(1e-9, 0.01)
@@ -30,10 +37,19 @@ __all__ = ["register"]
 
 
 def _area(args: argparse.Namespace) -> int:
-    check_delay_ratio(args.tau_b, args.tau_e)
-    r = exoskeleton_region(
-        args.kpb, args.kdb, args.tau_b, args.tau_e, window=args.window, rtol=args.rtol
-    )
+    if model_chosen(args):
+        r = region_model(args)
+    else:
+        require_reflex(args)
+        check_delay_ratio(args.tau_b, args.tau_e)
+        r = exoskeleton_region(
+            args.kpb,
+            args.kdb,
+            args.tau_b,
+            args.tau_e,
+            window=args.window,
+            rtol=args.rtol,
+        )
     payload = {
         "area": float(r.area),
         "error_estimate": float(r.error_estimate),
@@ -99,20 +115,25 @@ def _tau_e_max(args: argparse.Namespace) -> int:
 
 
 def _boundary(args: argparse.Namespace) -> int:
-    check_delay_ratio(args.tau_b, args.tau_e)
-    r = exoskeleton_region(
-        args.kpb, args.kdb, args.tau_b, args.tau_e, window=args.window
-    )
     from ..study.boundaries import region_dataset  # xarray: on first use
 
-    ds = region_dataset(
-        r,
-        model="assisted (Sharafi & Uchida 2023, eq. 27)",
-        Kpb_bar=float(args.kpb),
-        Kdb_bar=float(args.kdb),
-        tau_b=float(args.tau_b),
-        tau_e=float(args.tau_e),
-    )
+    if model_chosen(args):
+        r = region_model(args)
+        ds = region_dataset(r, **model_description(args), tau_e=float(args.tau_e))
+    else:
+        require_reflex(args)
+        check_delay_ratio(args.tau_b, args.tau_e)
+        r = exoskeleton_region(
+            args.kpb, args.kdb, args.tau_b, args.tau_e, window=args.window
+        )
+        ds = region_dataset(
+            r,
+            model="assisted (Sharafi & Uchida 2023, eq. 27)",
+            Kpb_bar=float(args.kpb),
+            Kdb_bar=float(args.kdb),
+            tau_b=float(args.tau_b),
+            tau_e=float(args.tau_e),
+        )
     write_netcdf(ds, args.out)
     payload = {
         "out": str(args.out),
@@ -137,9 +158,11 @@ def register(sub) -> None:
         help="exact area of the stable (K_pe, K_de) set",
         description="Exact area of the set of stabilizing exoskeleton gains "
         "(closed-form boundary, faces classified by the argument principle), in "
-        "N^2 m^2 s/rad^2, with its error estimate.",
+        "N^2 m^2 s/rad^2, with its error estimate. With --model or --model-file: "
+        "of that model's gain plane (faces counted on det Delta).",
     )
-    add_reflex(p)
+    add_reflex(p, defaults=(None, None, None))
+    add_model_options(p)
     add_exo_delay(p)
     add_window(p)
     p.add_argument(
@@ -198,9 +221,11 @@ def register(sub) -> None:
         "boundary",
         help="closed-form stability boundary as NetCDF",
         description="D-subdivision curves in the (K_pe, K_de) plane and the "
-        "stable polygons, written as a NetCDF dataset (CF ragged arrays).",
+        "stable polygons, written as a NetCDF dataset (CF ragged arrays). With "
+        "--model or --model-file: of that model's gain plane.",
     )
-    add_reflex(p)
+    add_reflex(p, defaults=(None, None, None))
+    add_model_options(p)
     add_exo_delay(p)
     add_window(p)
     p.add_argument(

@@ -35,27 +35,17 @@ from .models import (
     chart_model,
     convergence_model,
     model_chosen,
+    require_reflex,
     rightmost_model,
 )
 
 __all__ = ["register"]
 
 
-def _required(args: argparse.Namespace) -> None:
-    """The reflex options are required on the scalar path (argparse's message)."""
-    missing = [
-        opt
-        for attr, opt in (("tau_b", "--tau-b"), ("kpb", "--kpb"), ("kdb", "--kdb"))
-        if getattr(args, attr) is None
-    ]
-    if missing:
-        raise UsageError(f"the following arguments are required: {', '.join(missing)}")
-
-
 def _rightmost(args: argparse.Namespace) -> int:
     if model_chosen(args):
         return rightmost_model(args, emit, _rightmost_text)
-    _required(args)
+    require_reflex(args)
     exo = bool(args.kpe or args.kde)
     if exo and args.tau_e is None:
         raise UsageError("--kpe/--kde need --tau-e")
@@ -142,7 +132,7 @@ def _chart(args: argparse.Namespace) -> int:
             raise UsageError(f"{name}: gains must be within +-{MAX_EXO_GAIN:g}")
     if model_chosen(args):
         return chart_model(args, emit, write_fields)
-    _required(args)
+    require_reflex(args)
     # plain fields written by h5netcdf: the command imports no xarray or pandas
     fields = exoskeleton_chart_fields(
         args.kpb,

@@ -94,7 +94,8 @@ def region_dataset(region: StableRegion, **extra: Any) -> xr.Dataset:
             "window": region.window,
             "frame": np.asarray(region.frame, float),
             "bbox": np.asarray(region.bbox, float),
-            "delay_term": int(curves.term),
+            # -1: the gain plane of a vector system (no delay term of its own)
+            "delay_term": -1 if curves.term is None else int(curves.term),
             "term_delay": float(curves.tau),
             "omega_max": float(curves.omega_max),
             "chord_tol": float(curves.chord_tol),

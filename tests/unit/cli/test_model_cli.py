@@ -158,3 +158,29 @@ def test_chart_of_a_model_file_needs_its_plane(tmp_path, capsys):
     err = fail(capsys, "chart", "--model-file", str(path), "--tau-e", "0.1",
                "--kpe", "0:10:3", "--kde", "0:10:3", "--out", out)  # fmt: skip
     assert "--tau-e: the model file has no plane" in err
+
+
+def test_area_of_the_paper_model_is_the_scalar_area(capsys):
+    from delaystab.geometry.regions import exoskeleton_region
+
+    out = run(capsys, "area", "--model", "paper", "--tau-e", "0.1")
+    scalar = run(capsys, "area", "--tau-b", "0.2", "--kpb", "2.13", "--kdb", "0.69",
+                 "--tau-e", "0.1")  # fmt: skip
+    assert set(out) == set(scalar)
+    ref = exoskeleton_region(2.13, 0.69, 0.2, 0.1).area
+    assert out["area"] == pytest.approx(ref, rel=1e-9)
+
+
+def test_boundary_of_a_model_file(tmp_path, capsys):
+    import xarray as xr
+
+    path = tmp_path / "eq27.yaml"
+    path.write_text(EXAMPLE)
+    nc = tmp_path / "b.nc"
+    out = run(capsys, "boundary", "--model-file", str(path), "--tau-e", "0.1",
+              "--out", str(nc))  # fmt: skip
+    paper = run(capsys, "area", "--model", "paper", "--tau-e", "0.1")
+    assert out["area"] == pytest.approx(paper["area"], rel=1e-4)  # rounded file
+    with xr.open_dataset(nc) as ds:
+        assert ds.attrs["delay_term"] == -1
+        assert ds.attrs["model"] == "model file"
