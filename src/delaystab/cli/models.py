@@ -58,10 +58,13 @@ def param(text: str) -> tuple[str, object]:
         ) from None
 
 
-def require_reflex(args: argparse.Namespace) -> None:
-    """The reflex options are required on the scalar path (argparse's message)."""
+def require_reflex(args: argparse.Namespace, *, required: bool = True) -> None:
+    """On the scalar path: ``--param`` needs a model, and (``required``) the reflex
+    options must be given (argparse's message)."""
+    if args.param:
+        raise UsageError("--param: needs --model")
     missing = [opt for attr, opt, _ in REFLEX_OPTIONS if getattr(args, attr) is None]
-    if missing:
+    if required and missing:
         raise UsageError(f"the following arguments are required: {', '.join(missing)}")
 
 

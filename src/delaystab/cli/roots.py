@@ -158,6 +158,9 @@ def _chart(args: argparse.Namespace) -> int:
 def _convergence(args: argparse.Namespace) -> int:
     if model_chosen(args):
         return convergence_model(args, emit)
+    require_reflex(args, required=False)
+    if args.tau_e is not None or args.kpe or args.kde:
+        raise UsageError("--tau-e/--kpe/--kde: need --model or --model-file")
     tau_b, kpb, kdb = (
         default if value is None else value
         for value, default in zip(

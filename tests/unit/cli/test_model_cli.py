@@ -184,3 +184,11 @@ def test_boundary_of_a_model_file(tmp_path, capsys):
     with xr.open_dataset(nc) as ds:
         assert ds.attrs["delay_term"] == -1
         assert ds.attrs["model"] == "model file"
+
+
+def test_model_options_without_a_model_are_refused(capsys):
+    assert "--param: needs --model" in fail(
+        capsys, "rightmost", "--tau-b", "0.2", "--kpb", "1", "--kdb", "1",
+        "--param", "tau_a=0.1",
+    )  # fmt: skip
+    assert "need --model" in fail(capsys, "convergence", "--tau-e", "0.1")
