@@ -452,7 +452,11 @@ class DelaySystem:
             try:
                 tr = np.trace(np.linalg.solve(M, dM), axis1=-2, axis2=-1)
             except np.linalg.LinAlgError:
+                # some Δ(λ) exactly singular: those λ are roots (step 0)
+                sing = np.linalg.det(M) == 0
                 tr = np.full(M.shape[:-2], np.inf + 0j)
+                ok = ~sing
+                tr[ok] = np.trace(np.linalg.solve(M[ok], dM[ok]), axis1=-2, axis2=-1)
             step = -1.0 / tr
         return step, np.abs(np.linalg.det(M))
 

@@ -310,6 +310,17 @@ def count_roots_right_of(
     sampled every ``max_step``/τ_max (at most) and each interval is bisected until
     its phase increment is below π/4.
 
+    Parameters
+    ----------
+    system : DelaySystem
+        A batch of systems.
+    sigma : float or array_like
+        The vertical line Re λ = σ (one per system allowed, broadcast).
+    max_step : float
+        Largest initial sampling step in units of 1/τ_max.
+    max_refine : int
+        Bisection depth for intervals with a large phase increment.
+
     Returns
     -------
     ndarray of int

@@ -175,3 +175,14 @@ def test_plane_term_with_acceleration_is_refused():
     dde = pendulum_pda(1764.0, 300.0, 54.0, 0.2)
     with pytest.raises(ValueError, match="plane_term"):
         DelaySystem.from_linear_dde(dde, plane_term=0)
+
+
+def test_newton_step_is_zero_exactly_at_a_root_and_finite_elsewhere():
+    # Delta(0) = -A0 is singular for A0 = [[0, 1], [0, 0]]: lambda = 0 is a root
+    sys = DelaySystem(np.array([[[0.0, 1.0], [0.0, 0.0]], [[0.0, 1.0], [1.0, 0.0]]]))
+    step, res = sys.newton_step(np.array([0.0, 0.0]))
+    assert step[0] == 0 and res[0] == 0
+    # f(l) = l^2 - 1 for the second: Newton from 0 has no step (f'(0) = 0)
+    assert not np.isfinite(step[1]) or step[1] == 0
+    step, _ = sys.newton_step(np.array([0.5, 0.5]))
+    assert step[1] == pytest.approx(-(0.25 - 1) / (2 * 0.5))
