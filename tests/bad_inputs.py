@@ -250,11 +250,39 @@ BAD_CLI = [
         "--out",
     ),
     ("output missing", "boundary --tau-b 0.2 --kpb 2 --kdb 1 --tau-e 0.1", "--out"),
-    ("scalar reflex gain on a two-segment body", "rightmost --model double-pendulum --kpb 1", "--kpb"),
-    ("model parameter out of range", "rightmost --model activation --param tau_a=-1", "model parameter 'tau_a'"),
-    ("unknown model parameter", "rightmost --model paper --param tau_a=0.1", "model parameter 'tau_a'"),
-    ("model parameter not JSON", "rightmost --model double-pendulum --param 'K_P=[[1, 2], [3'", "--param"),
-    ("model parameter without a value", "rightmost --model paper --param J_exo", "--param"),
-    ("model file that does not exist", "rightmost --model-file /nonexistent/m.yaml", "model file"),
-    ("a built-in model and a model file", "rightmost --model paper --model-file m.yaml", "--model"),
+    (
+        "scalar reflex gain on a two-segment body",
+        "rightmost --model double-pendulum --kpb 1",
+        "--kpb",
+    ),
+    (
+        "model parameter out of range",
+        "rightmost --model activation --param tau_a=-1",
+        "model parameter 'tau_a'",
+    ),
+    (
+        "unknown model parameter",
+        "rightmost --model paper --param tau_a=0.1",
+        "model parameter 'tau_a'",
+    ),
+    (
+        "model parameter not JSON",
+        "rightmost --model double-pendulum --param 'K_P=[[1, 2], [3'",
+        "--param",
+    ),
+    (
+        "model parameter without a value",
+        "rightmost --model paper --param J_exo",
+        "--param",
+    ),
+    (
+        "model file that does not exist",
+        "rightmost --model-file /nonexistent/m.yaml",
+        "model file",
+    ),
+    (
+        "a built-in model and a model file",
+        "rightmost --model paper --model-file m.yaml",
+        "--model",
+    ),
 ]
