@@ -237,8 +237,8 @@ def bench_models(args: argparse.Namespace, emit) -> int:
     ]
     lines = [
         f"{r['model']:>16}: {r['points_per_second']:9.0f} points/s "
-        f"({r['states']} states, N = {r['nodes']}, {r['points']} points, "
-        f"{r['seconds']:.3f} s)"
+        f"({r['points_per_cpu_second']:.0f} per CPU second; {r['states']} states, "
+        f"N = {r['nodes']}, {r['points']} points, {r['seconds']:.3f} s)"
         for r in rows
     ]
     emit(args, rows, "\n".join(lines))

@@ -76,16 +76,19 @@ def bench_model(
 ) -> dict[str, float]:
     """Rightmost roots per second for model ``name`` over a square grid of
     exoskeleton gains (K_pe in 0..1000 N m/rad, K_de in 0..300 N m s/rad);
-    the best of ``repeat`` runs of :func:`rightmost_system` on the whole batch."""
+    the best of ``repeat`` runs of :func:`rightmost_system` on the whole batch, in
+    wall-clock and in CPU time of this process (the latter is what one core gives
+    on a machine shared with other jobs; run with one BLAS thread)."""
     side = max(math.isqrt(int(points)), 1)
     kpe, kde = np.meshgrid(np.linspace(0, 1000, side), np.linspace(0, 300, side))
     system = build_model(name, params, tau_e=tau_e, gains=(0.0, 0.0))
     batch = system.with_gains(kpe, kde)
-    best = np.inf
+    best, cpu = np.inf, np.inf
     for _ in range(repeat):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         rightmost_system(batch, nodes)
         best = min(best, time.perf_counter() - t0)
+        cpu = min(cpu, time.process_time() - c0)
     return {
         "model": name,
         "states": system.n,
@@ -93,4 +96,6 @@ def bench_model(
         "points": batch.size,
         "seconds": best,
         "points_per_second": batch.size / best,
+        "cpu_seconds": cpu,
+        "points_per_cpu_second": batch.size / cpu,
     }
