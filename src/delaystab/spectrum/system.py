@@ -299,6 +299,7 @@ def count_roots_right_of(
     *,
     max_step: float = 0.05,
     max_refine: int = 30,
+    max_samples: int = 1_000_000,
 ) -> np.ndarray:
     """Number of roots of :math:`\\det\\Delta` with real part greater than ``sigma``.
 
@@ -320,6 +321,11 @@ def count_roots_right_of(
         Largest initial sampling step in units of 1/τ_max.
     max_refine : int
         Bisection depth for intervals with a large phase increment.
+    max_samples : int
+        Work limit per system: a contour that needs more initial samples than this
+        (a huge root bound, e.g. a neutral system with its essential spectrum just
+        left of the line) gets -1 instead of hours of work; the refinement stops
+        (-1 for what is left) beyond 4 times this many intervals in all.
 
     Returns
     -------
@@ -345,7 +351,15 @@ def count_roots_right_of(
     length = 2 * h + (X - sg)
     tau = max(system.tau_max, 1e-3)
     spacing = max_step / tau
-    counts = np.maximum(np.ceil(length / spacing).astype(int), 64)
+    counts = np.maximum(np.ceil(length / spacing), 64)
+    heavy = counts > max_samples
+    if heavy.any():  # refused: undetermined
+        todo, X, h, length, counts, sg = (
+            a[~heavy] for a in (todo, X, h, length, counts, sg)
+        )
+        if todo.size == 0:
+            return out.reshape(system.shape)
+    counts = counts.astype(int)
     # initial intervals: element e, [s_a, s_b]
     elem = np.repeat(np.arange(todo.size), counts)
     start = np.concatenate([[0], np.cumsum(counts)[:-1]])
@@ -371,7 +385,7 @@ def count_roots_right_of(
         np.add.at(total, elem[accept], inc[accept])
         if not big.any():
             break
-        if level == max_refine:
+        if level == max_refine or 2 * big.sum() > 4 * max_samples:
             failed[elem[big]] = True
             break
         e, a, b, A, B = elem[big], sa[big], sb[big], fa[big], fb[big]

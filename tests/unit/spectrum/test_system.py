@@ -225,3 +225,13 @@ def test_chunked_batch_equals_one_block():
     assert parts.root.shape == (5, 3)
     np.testing.assert_allclose(parts.root, whole.root, rtol=0, atol=1e-12)
     np.testing.assert_array_equal(parts.flagged, whole.flagged)
+
+
+def test_count_refuses_a_contour_beyond_its_work_limit():
+    # just right of the essential spectrum the root bound explodes: -1, not hours
+    dde = pendulum_pda(1764.0, 300.0, 54.0, 0.2)
+    sys = DelaySystem.from_linear_dde(dde)
+    line = float(sys.essential_abscissa()) + 1e-7
+    assert count_roots_right_of(sys, line) == -1
+    # a line well right of it is counted, and agrees with the scalar count
+    assert count_roots_right_of(sys, -0.3) == scalar_count(dde, -0.3)
