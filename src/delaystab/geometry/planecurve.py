@@ -19,9 +19,9 @@ and the boundary is, as for the scalar equation
 root at 0) and the curve :math:`g_1 = \\mathrm{Re}\\,F(i\\omega)`,
 :math:`g_2 = \\mathrm{Im}\\,F(i\\omega)/\\omega` for :math:`\\omega > 0`, starting
 at :math:`(F(0), F'(0))`. For the scalar equation in the form of
-:meth:`~delaystab.model.system.DelaySystem.from_linear_dde`, :math:`F` is the
-scalar :math:`G = R(i\\omega)e^{i\\omega\\tau_j}` exactly. A plane that is not a PD
-plane is refused.
+:meth:`~delaystab.model.system.DelaySystem.from_linear_dde`, :math:`F` equals the
+scalar :math:`G = R(i\\omega)e^{i\\omega\\tau_j}` (to rounding). A plane that is
+not a PD plane is refused.
 """
 
 from __future__ import annotations
