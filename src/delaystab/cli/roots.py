@@ -28,11 +28,24 @@ from .args import (
     linspace,
     output_file,
 )
+from .models import (
+    add_model_options,
+    add_plane_options,
+    bench_models,
+    chart_model,
+    convergence_model,
+    model_chosen,
+    require_reflex,
+    rightmost_model,
+)
 
 __all__ = ["register"]
 
 
 def _rightmost(args: argparse.Namespace) -> int:
+    if model_chosen(args):
+        return rightmost_model(args, emit, _rightmost_text)
+    require_reflex(args)
     exo = bool(args.kpe or args.kde)
     if exo and args.tau_e is None:
         raise UsageError("--kpe/--kde need --tau-e")
@@ -117,6 +130,9 @@ def _chart(args: argparse.Namespace) -> int:
     for name, axis in (("--kpe", args.kpe), ("--kde", args.kde)):
         if np.max(np.abs(axis)) > MAX_EXO_GAIN:
             raise UsageError(f"{name}: gains must be within +-{MAX_EXO_GAIN:g}")
+    if model_chosen(args):
+        return chart_model(args, emit, write_fields)
+    require_reflex(args)
     # plain fields written by h5netcdf: the command imports no xarray or pandas
     fields = exoskeleton_chart_fields(
         args.kpb,
@@ -140,12 +156,27 @@ def _chart(args: argparse.Namespace) -> int:
 
 
 def _convergence(args: argparse.Namespace) -> int:
+    if model_chosen(args):
+        return convergence_model(args, emit)
+    require_reflex(args, required=False)
+    if args.tau_e is not None or args.kpe or args.kde:
+        raise UsageError("--tau-e/--kpe/--kde: need --model or --model-file")
+    tau_b, kpb, kdb = (
+        default if value is None else value
+        for value, default in zip(
+            (args.tau_b, args.kpb, args.kdb), (0.2, *REFLEX_POINTS["P0"]), strict=True
+        )
+    )
     modes = list(range(2, args.max_modes + 1))
-    rows = convergence_rows(reflex_model(args.kpb, args.kdb, args.tau_b), modes)
+    rows = convergence_rows(reflex_model(kpb, kdb, tau_b), modes)
     payload = [{"modes": n, "error": float(e)} for n, e in rows]
     text = "\n".join(f"N = {n:2d}  |D(lambda_N)| = {float(e):.3e}" for n, e in rows)
     emit(args, payload, text)
     return 0
+
+
+def _bench_models(args: argparse.Namespace) -> int:
+    return bench_models(args, emit)
 
 
 def register(sub) -> None:
@@ -154,9 +185,13 @@ def register(sub) -> None:
         "rightmost",
         help="rightmost characteristic root of eq. 27",
         description="Rightmost characteristic root of the assisted "
-        "model (eq. 27); the reflex model (eq. 23) without exoskeleton gains.",
+        "model (eq. 27); the reflex model (eq. 23) without exoskeleton gains. "
+        "With --model or --model-file: of that linear model (--tau-b, --kpb, "
+        "--kdb where the model has them; the exoskeleton plane --tau-e, --kpe, "
+        "--kde; --modes is the number of collocation intervals N).",
     )
-    add_reflex(p)
+    add_reflex(p, defaults=(None, None, None))
+    add_model_options(p)
     p.add_argument(
         "--tau-e",
         type=delay_or_zero,
@@ -189,9 +224,12 @@ def register(sub) -> None:
         "chart",
         help="stability chart over (K_pe, K_de)",
         description="Rightmost root over an inclusive linspace grid of "
-        "exoskeleton gains, written as a NetCDF dataset.",
+        "exoskeleton gains, written as a NetCDF dataset. With --model or "
+        "--model-file: of that model over its gain plane (--tau-e is the plane "
+        "delay; --modes the collocation intervals N).",
     )
-    add_reflex(p)
+    add_reflex(p, defaults=(None, None, None))
+    add_model_options(p)
     add_exo_delay(p)
     for name, help_ in (
         ("--kpe", "K_pe axis in N m/rad"),
@@ -212,9 +250,27 @@ def register(sub) -> None:
         "convergence",
         help="Fig. 3(a): |D(lambda_N)| against N",
         description="Residual of the rightmost Galerkin eigenvalue of "
-        "the reflex model for N = 2..MAX (Fig. 3a); default P0 at tau_b = 0.2 s.",
+        "the reflex model for N = 2..MAX (Fig. 3a); default P0 at tau_b = 0.2 s. "
+        "With --model or --model-file: the error of the rightmost collocation "
+        "eigenvalue of that model against the Newton-polished root for even N = "
+        "2..MAX, with the rate in digits per node.",
     )
-    add_reflex(p, defaults=(0.2, *REFLEX_POINTS["P0"]))
+    add_reflex(p, defaults=(None, None, None))
+    add_model_options(p)
+    add_plane_options(p)
     p.add_argument("--max-modes", type=integer(2, 64), default=20, metavar="N")
     add_json(p)
     p.set_defaults(func=_convergence)
+
+    p = sub.add_parser(
+        "bench-models",
+        help="rightmost roots per second of each built-in model",
+        description="Rightmost roots (collocation, Newton on det Delta; no "
+        "root count) per second over a square grid of exoskeleton gains, for "
+        "each built-in model, on one core.",
+    )
+    p.add_argument("--points", type=integer(1, 10**6), default=2500, metavar="P")
+    p.add_argument("--repeat", type=integer(1, 100), default=3, metavar="R")
+    add_modes(p)
+    add_json(p)
+    p.set_defaults(func=_bench_models)

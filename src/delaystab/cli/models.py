@@ -1,0 +1,286 @@
+"""Options that choose a linear model: ``--model``, ``--param``, ``--model-file``.
+
+Without them a command runs the paper's scalar path unchanged. With them the
+command works on a :class:`~delaystab.model.system.DelaySystem`: ``--tau-b``,
+``--kpb``, ``--kdb`` keep their meaning where the model has them (``tau_b``,
+``Kpb``, ``Kdb``; a model file has none, the double pendulum has no scalar reflex
+gains), ``--tau-e`` is the plane delay (for a model file it overrides
+``plane.tau``) and ``--kpe``/``--kde`` are the plane gains.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+
+import numpy as np
+
+from ..model.bodies import MODELS, build_model
+from ..model.modelfile import read_model_file
+from ..model.system import DelaySystem
+from ..spectrum.system import rightmost_system, verify_system
+from .args import MAX_EXO_GAIN, UsageError, bounded, delay_or_zero
+
+__all__ = [
+    "add_model_options",
+    "add_plane_options",
+    "bench_models",
+    "chart_model",
+    "convergence_model",
+    "model_chosen",
+    "model_description",
+    "model_system",
+    "param",
+    "region_model",
+    "require_reflex",
+    "rightmost_model",
+]
+
+#: CLI options that map onto named model parameters.
+REFLEX_OPTIONS = (("tau_b", "--tau-b", "tau_b"), ("kpb", "--kpb", "Kpb"),
+                  ("kdb", "--kdb", "Kdb"))  # fmt: skip
+
+
+def param(text: str) -> tuple[str, object]:
+    """``NAME=VALUE`` with a JSON value (numbers, or lists for matrices)."""
+    name, sep, value = text.partition("=")
+    name = name.strip()
+    if not sep or not name:
+        raise argparse.ArgumentTypeError(
+            f"expected NAME=VALUE (a JSON value), got {text!r}"
+        )
+    try:
+        return name, json.loads(value)
+    except json.JSONDecodeError:
+        raise argparse.ArgumentTypeError(
+            f"{name}: the value {value!r} is not JSON (numbers, or lists of "
+            "lists for matrices, e.g. 'K_P=[[834.4, 154.3], [160.0, 137.8]]')"
+        ) from None
+
+
+def require_reflex(args: argparse.Namespace, *, required: bool = True) -> None:
+    """On the scalar path: ``--param`` needs a model, and (``required``) the reflex
+    options must be given (argparse's message)."""
+    if args.param:
+        raise UsageError("--param: needs --model")
+    missing = [opt for attr, opt, _ in REFLEX_OPTIONS if getattr(args, attr) is None]
+    if required and missing:
+        raise UsageError(f"the following arguments are required: {', '.join(missing)}")
+
+
+def add_model_options(p: argparse.ArgumentParser) -> None:
+    """``--model NAME``, repeatable ``--param NAME=VALUE``, ``--model-file``."""
+    g = p.add_mutually_exclusive_group()
+    g.add_argument(
+        "--model",
+        choices=sorted(MODELS),
+        help="a built-in linear model (docs/model.md); without it and without "
+        "--model-file: the paper's eq. 27 on its scalar path",
+    )
+    g.add_argument(
+        "--model-file",
+        metavar="FILE.yaml",
+        help="a linear model written as YAML (docs/model.md, 'Model files')",
+    )
+    p.add_argument(
+        "--param",
+        type=param,
+        action="append",
+        default=[],
+        metavar="NAME=VALUE",
+        help="a parameter of --model (repeatable; JSON values, e.g. "
+        "'K_P=[[834.4, 154.3], [160.0, 137.8]]')",
+    )
+
+
+def model_chosen(args: argparse.Namespace) -> bool:
+    """Whether the command runs on a model of ``--model``/``--model-file``."""
+    return args.model is not None or args.model_file is not None
+
+
+def _plane_args(args: argparse.Namespace) -> tuple[float | None, tuple]:
+    gains = (getattr(args, "kpe", 0.0), getattr(args, "kde", 0.0))
+    return getattr(args, "tau_e", None), gains
+
+
+def model_system(args: argparse.Namespace, *, plane: bool = False) -> DelaySystem:
+    """The system chosen by ``--model``/``--model-file`` and the shared options.
+
+    ``plane=True``: the gains are set later (a chart), the plane is needed anyway.
+    """
+    if plane:
+        tau_e, gains = getattr(args, "tau_e", None), (0.0, 0.0)
+    else:
+        tau_e, gains = _plane_args(args)
+    exo = plane or bool(np.any(gains[0]) or np.any(gains[1]))
+    if args.model_file is not None:
+        if args.param:
+            raise UsageError("--param: a model file has no named parameters")
+        for attr, opt, _ in REFLEX_OPTIONS:
+            if getattr(args, attr, None) is not None:
+                raise UsageError(
+                    f"{opt}: a model file has no named reflex parameters; write "
+                    "them into the file"
+                )
+        system = read_model_file(args.model_file).system
+        if tau_e is not None:
+            if system.plane is None:
+                raise UsageError("--tau-e: the model file has no plane")
+            system = system.with_plane_tau(tau_e)
+        if exo:
+            if system.plane is None:
+                raise UsageError("--kpe/--kde: the model file has no plane")
+            if not plane:
+                system = system.with_gains(*gains)
+        return system
+    params: dict[str, object] = {}
+    for name, value in args.param:
+        if name in params:
+            raise UsageError(f"--param: {name} given twice")
+        params[name] = value
+    names = {p.name for p in MODELS[args.model]}
+    for attr, opt, name in REFLEX_OPTIONS:
+        value = getattr(args, attr, None)
+        if value is None:
+            continue
+        if name not in names:
+            raise UsageError(
+                f"{opt}: the {args.model} model has no parameter {name} "
+                f"(its parameters: {', '.join(sorted(names))})"
+            )
+        if name in params:
+            raise UsageError(f"{opt}: given twice (also as --param {name}=...)")
+        params[name] = value
+    if exo and tau_e is None:
+        raise UsageError("--tau-e: the chart needs the plane delay" if plane
+                         else "--kpe/--kde need --tau-e")  # fmt: skip
+    try:
+        return build_model(
+            args.model, params, tau_e=tau_e if exo else None, gains=gains
+        )
+    except ValueError as err:
+        raise UsageError(f"--param: {err}") from None
+
+
+def rightmost_model(args: argparse.Namespace, emit, text_of) -> int:
+    """``rightmost`` on a chosen model; the JSON keys of the scalar path."""
+    system = model_system(args)
+    r = rightmost_system(system, args.modes)
+    check = verify_system(system, r)
+    lam = complex(r.root)
+    verified = bool(check.verified)
+    verdict = ("stable" if r.stable else "unstable") if verified else "unverified"
+    payload = {
+        "real": float(r.spectral_abscissa),
+        "imag": lam.imag,
+        "residual": float(r.residual),
+        "modes": args.modes,
+        "stable": bool(r.stable),
+        "flagged": bool(r.flagged),
+        "verified": verified,
+        "verdict": verdict,
+        "unstable_roots": int(check.unstable_roots),
+    }
+    emit(args, payload, text_of(r, check, lam, args.modes, verdict))
+    return 0
+
+
+def add_plane_options(p: argparse.ArgumentParser) -> None:
+    """``--tau-e``, ``--kpe``, ``--kde`` for a command that has no exoskeleton."""
+    p.add_argument(
+        "--tau-e",
+        type=delay_or_zero,
+        metavar="S",
+        help="with --model/--model-file: the plane (exoskeleton) delay in s",
+    )
+    for name in ("--kpe", "--kde"):
+        p.add_argument(
+            name,
+            type=bounded(MAX_EXO_GAIN),
+            default=0.0,
+            metavar="K",
+            help=f"with --model/--model-file: the plane gain {name[2:]}",
+        )
+
+
+def convergence_model(args: argparse.Namespace, emit) -> int:
+    """``convergence`` on a chosen model: error and rate per even N."""
+    from ..spectrum.systemcheck import convergence_rows
+
+    system = model_system(args)
+    rows = convergence_rows(system, range(2, args.max_modes + 1, 2))
+    payload = [
+        {"modes": r["nodes"], "size": r["size"], "error": r["error"],
+         "rate": r["rate"] if np.isfinite(r["rate"]) else None}
+        for r in rows
+    ]  # fmt: skip
+    root = complex(rows[0]["root_real"], rows[0]["root_imag"])
+    lines = [f"reference root {root.real:.12g} {root.imag:+.12g}j (Newton on det)"]
+    lines.append(
+        f"{'N':>3} {'size':>5} {'|lambda_N - lambda*|':>21} {'digits/node':>12}"
+    )
+    for r in rows:
+        lines.append(
+            f"{r['nodes']:3d} {r['size']:5d} {r['error']:21.3e} {r['rate']:12.2f}"
+        )
+    emit(args, payload, "\n".join(lines))
+    return 0
+
+
+def bench_models(args: argparse.Namespace, emit) -> int:
+    """``bench-models``: rightmost roots per second of every built-in model."""
+    from ..spectrum.systemcheck import bench_model
+
+    rows = [
+        bench_model(name, points=args.points, nodes=args.modes, repeat=args.repeat)
+        for name in sorted(MODELS)
+    ]
+    lines = [
+        f"{r['model']:>16}: {r['points_per_second']:9.0f} points/s "
+        f"({r['points_per_cpu_second']:.0f} per CPU second; {r['states']} states, "
+        f"N = {r['nodes']}, {r['points']} points, {r['seconds']:.3f} s)"
+        for r in rows
+    ]
+    emit(args, rows, "\n".join(lines))
+    return 0
+
+
+def chart_model(args: argparse.Namespace, emit, write_fields) -> int:
+    """``chart`` on a chosen model: rightmost root over its gain plane."""
+    from ..study.model_chart import model_chart_fields
+
+    system = model_system(args, plane=True)
+    what = model_description(args)
+    fields = model_chart_fields(
+        system, args.kpe, args.kde, nodes=args.modes, description=what
+    )
+    write_fields(fields, args.out)
+    alpha = fields.data_vars["spectral_abscissa"][1]
+    stable = float((alpha < 0).mean())
+    emit(
+        args,
+        {"out": str(args.out), "points": int(alpha.size), "stable_fraction": stable},
+        f"wrote {args.out}: {alpha.size} points, {100 * stable:.1f} % stable "
+        "(rightmost roots, not verified by a count)",
+    )
+    return 0
+
+
+def region_model(args: argparse.Namespace):
+    """The exact stable set of a chosen model's gain plane (``area``,
+    ``boundary``), in (K_pe, K_de): the plane gains of the built-in models."""
+    from ..geometry.axes import GainAxes, exoskeleton_scale
+    from ..geometry.regions import stable_region
+
+    system = model_system(args, plane=True)
+    base = exoskeleton_scale()
+    axes = GainAxes((1.0, 1.0), names=base.names, units=base.units)
+    rtol = getattr(args, "rtol", 1e-6)
+    return stable_region(system, None, window=args.window, axes=axes, rtol=rtol)
+
+
+def model_description(args: argparse.Namespace) -> dict[str, str]:
+    """Dataset attributes naming the chosen model."""
+    if args.model_file is not None:
+        return {"model": "model file", "model_file": str(args.model_file)}
+    return {"model": args.model, "model_params": json.dumps(dict(args.param))}
