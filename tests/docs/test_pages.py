@@ -53,7 +53,10 @@ def test_no_issue_numbers_in_code_docs_or_comments():
     suffixes = {".py", ".md", ".yaml", ".yml", ".smk", ".rst", ""}
     hits = []
     for f in files:
-        if f.suffix not in suffixes or "__pycache__" in f.parts:
+        generated = "__pycache__" in f.parts or any(
+            part.endswith(".egg-info") for part in f.parts
+        )
+        if f.suffix not in suffixes or generated:
             continue
         for i, line in enumerate(f.read_text(encoding="utf-8").splitlines(), 1):
             if pattern.search(line):
