@@ -48,6 +48,7 @@ __all__ = [
     "SwayMeasures",
     "band_limited",
     "check_band",
+    "psd",
     "sway_measures",
 ]
 
@@ -102,6 +103,14 @@ def check_band(band) -> tuple[float, float]:
     if not (0 <= lo < hi <= 100):
         raise ValueError(f"band must satisfy 0 <= F_LO < F_HI <= 100 Hz, got {band!r}")
     return lo, hi
+
+
+def psd(tf, f, intensity: float = 1.0) -> np.ndarray:
+    """One-sided PSD :math:`G(f) = 2\\sigma^2|H(i2\\pi f)|^2` (units²/Hz).
+
+    ``f`` (Hz) has the shape ``tf.shape + T``.
+    """
+    return 2.0 * intensity * tf.power(2.0 * math.pi * np.asarray(f, float))
 
 
 def band_limited(decay: int) -> tuple[str, ...]:
