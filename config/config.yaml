@@ -114,3 +114,13 @@ nonlinear:             # the nonlinear model of eqs. 17-22 in time (docs/nonline
     reference_lean: 0.05   # rad: its outcome is reported
     step_check_points: 8   # per job: final brackets recomputed at half the step
     chunk_size: 450    # (torque limit, Kpe, Kde) points per job
+
+sway_stats:            # stationary sway under torque noise (docs/sway.md)
+  enabled: true        # false: no sway_stats.nc / sway.csv / sway_stats figure
+  noise:
+    intensity: 1.0     # sigma^2 of the white torque noise at the ankle, N^2 m^2 s
+    tau: 0             # s: low-pass time constant of the noise; 0 is white
+  output: theta        # theta (rad), com (m) or cop (m; band-limited if white)
+  band: [0.15, 5.0]    # Hz: f50, f95, centroidal frequency, dispersion (Prieto 1996)
+  resolution: 101      # points per gain axis over each panel's chart window
+  panels: null         # null: every Fig. 4/5 panel; else [{gains, tau_b, tau_e}, ...]

@@ -520,3 +520,73 @@ properties:
             minimum: 1
             maximum: 1000000
             default: 450
+  sway_stats:
+    description: >
+      Stationary sway under noise (docs/sway.md): for every panel, maps over
+      (Kpe, Kde) of the RMS sway and mean velocity of the assisted model driven by
+      a torque noise at the ankle, the unassisted values as reference, NaN where
+      unstable (results/sway_stats.nc), the sway-reduction figure and
+      tables/sway.csv (least RMS sway beside the design's fastest decay). The
+      sway-stats command takes its defaults from here too.
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      enabled:
+        description: Off-switch; false plans no sway-statistics job.
+        type: boolean
+        default: true
+      noise:
+        description: The torque noise at the ankle.
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          intensity:
+            description: >
+              sigma^2 of the white noise, E[n(t) n(t+s)] = sigma^2 delta(s), in
+              N2 m2 s (the measures scale with sigma; ratios do not depend on it).
+            $ref: "#/$defs/posnum"
+            maximum: 1.0e+6
+            default: 1.0
+          tau:
+            description: >
+              Time constant of the first-order low-pass that colours the noise (s);
+              0 is white noise.
+            type: number
+            minimum: 0
+            maximum: 10
+            default: 0
+      output:
+        description: >
+          The sway signal: theta (ankle angle, rad), com (centre of mass l theta,
+          m) or cop (centre of pressure l theta - J theta''/(m g), m; band-limited
+          under white noise).
+        enum: [theta, com, cop]
+        default: theta
+      band:
+        description: >
+          Analysis band [f_lo, f_hi] in Hz of f50, f95, the centroidal frequency
+          and the frequency dispersion (Prieto et al. 1996: 0.15-5 Hz); f_hi also
+          limits what diverges over the whole axis.
+        type: array
+        minItems: 2
+        maxItems: 2
+        items: {type: number, minimum: 0, maximum: 100}
+        default: [0.15, 5.0]
+      resolution:
+        description: >
+          Points per gain axis of each map, over the window of the panel's chart
+          (the first-quadrant stable set's bounding box, padded).
+        type: integer
+        minimum: 5
+        maximum: 401
+        default: 101
+      panels:
+        description: >
+          The (gains, tau_b, tau_e) of the maps; null is every Fig. 4 and Fig. 5
+          panel of the charts section.
+        oneOf:
+          - type: "null"
+          - $ref: "#/$defs/panels"
+        default: null

@@ -12,13 +12,13 @@ from collections.abc import Callable, Sequence
 
 from .._version import __version__
 from ..store.atomic import exit_on_sigterm
-from . import benchmarks, design, native, regions, roots, timedomain
+from . import benchmarks, design, native, regions, roots, sway, timedomain
 from .args import Parser, UsageError
 
 __all__ = ["build_parser", "main"]
 
 #: The modules that add commands, in the order of ``--help``.
-COMMANDS = (roots, regions, design, timedomain, benchmarks, native)
+COMMANDS = (roots, regions, design, timedomain, sway, benchmarks, native)
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -262,6 +262,20 @@ def check_config(config: Mapping[str, Any]) -> None:
             _number(f"charts.{fig}[{i}].tau_e", p["tau_e"])
     check_budget(config, _fail)
     check_nonlinear(config)
+    check_sway_stats(config)
+
+
+def check_sway_stats(config: Mapping[str, Any]) -> None:
+    """The ``sway_stats`` section: finite numbers, a band with f_lo < f_hi, and
+    gain-set names of its panels that exist."""
+    s = config["sway_stats"]
+    _number("sway_stats.noise.intensity", s["noise"]["intensity"])
+    _number("sway_stats.noise.tau", s["noise"]["tau"])
+    _window("sway_stats.band", s["band"])
+    for i, p in enumerate(s["panels"] or ()):
+        _known_one(f"sway_stats.panels[{i}].gains", p["gains"], config["reflex_gains"])
+        _number(f"sway_stats.panels[{i}].tau_b", p["tau_b"])
+        _number(f"sway_stats.panels[{i}].tau_e", p["tau_e"])
 
 
 def check_nonlinear(config: Mapping[str, Any]) -> None:
