@@ -200,9 +200,15 @@ def _text(p: dict) -> str:
 
 
 def _bench_sway(args: argparse.Namespace) -> int:
+    from ..geometry.outline import padded_window
+    from ..geometry.regions import exoskeleton_region
     from ..stochastic.bench import benchmark_sway_map
 
-    out = benchmark_sway_map(args.grid, repeat=args.repeat)
+    # the window of the Fig. 4 chart of this panel
+    region = exoskeleton_region(2.13, 0.69, 0.2, 0.1)
+    out = benchmark_sway_map(
+        padded_window(region.bbox), args.grid, pair=(2.13, 0.69), repeat=args.repeat
+    )
     width = max(len(k) for k in out)
     emit(args, out, "\n".join(f"{k:>{width}}: {v}" for k, v in out.items()))
     return 0

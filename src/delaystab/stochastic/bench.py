@@ -6,8 +6,6 @@ import time
 
 import numpy as np
 
-from ..geometry.outline import padded_window
-from ..geometry.regions import exoskeleton_region
 from ..model.models import BodyConstants, assisted_model
 from ..spectrum.rightmost import rightmost
 from .measures import sway_measures
@@ -18,6 +16,7 @@ __all__ = ["benchmark_sway_map"]
 
 
 def benchmark_sway_map(
+    window: tuple[float, float, float, float],
     resolution: int = 101,
     *,
     pair=(2.13, 0.69),
@@ -27,16 +26,16 @@ def benchmark_sway_map(
 ) -> dict[str, float | int | str]:
     """Seconds for a ``resolution`` × ``resolution`` sway map of the assisted model.
 
-    The grid covers the window of the panel's chart (the padded bounding box of
-    the first-quadrant stable set). Reported: the best of ``repeat`` runs of the
+    The grid covers ``window`` = (K_pe min, max, K_de min, max) (the command
+    passes the window of the panel's chart: the padded bounding box of the
+    first-quadrant stable set). Reported: the best of ``repeat`` runs of the
     whole map (:func:`~delaystab.stochastic.sway.stationary_sway`: rightmost roots,
     the stability count and the quadrature) and of the quadrature alone
     (:func:`~delaystab.stochastic.measures.sway_measures` on the stable points),
     wall and CPU time; run it with one BLAS thread for one core.
     """
     c = BodyConstants()
-    region = exoskeleton_region(pair[0], pair[1], tau_b, tau_e, constants=c)
-    x0, x1, y0, y1 = padded_window(region.bbox)
+    x0, x1, y0, y1 = (float(w) for w in window)
     X, Y = np.meshgrid(
         np.linspace(x0, x1, resolution), np.linspace(y0, y1, resolution), indexing="ij"
     )

@@ -5,9 +5,13 @@ Near the stability boundary :math:`|H|^2` has sharp peaks of width
 lightly damped roots. The frequency axis is therefore cut, per gain point, at
 
 * fixed frequencies (a geometric ladder shared by every point, and the band edges),
-* :math:`|\\mathrm{Im}\\,\\lambda_j| + \\kappa\\,|\\mathrm{Re}\\,\\lambda_j|` for each
-  known rightmost root :math:`\\lambda_j` and
-  :math:`\\kappa \\in \\{0, \\pm 0.3, \\pm 1, \\pm 3, \\pm 8\\}`,
+* :math:`\\omega_j = |\\mathrm{Im}\\,\\lambda_j|` of each known rightmost root
+  :math:`\\lambda_j` and :math:`\\omega_j \\pm 0.3 a_j`, :math:`\\omega_j \\pm d`
+  for :math:`d` geometrically spaced from :math:`a_j = |\\mathrm{Re}\\,\\lambda_j|` to
+  :math:`S_j = \\max(\\omega_j, 10 a_j, 1\\,\\mathrm{rad/s})` (:data:`ROOT_LEVELS`
+  steps for the rightmost root, fewer for the next ones), so that a peak of
+  width :math:`a_j` and its Lorentzian flanks get panels of bounded ratio whatever
+  :math:`a_j` (cuts below 0 are mirrored),
 
 and every panel gets the 15-point Gauss–Kronrod rule (Piessens et al. 1983,
 QUADPACK ``qk15``), its nodes shared and scaled to the panel by broadcasting. The
@@ -29,11 +33,12 @@ __all__ = [
     "GAUSS7_WEIGHTS",
     "KRONROD15_NODES",
     "KRONROD15_WEIGHTS",
-    "ROOT_OFFSETS",
+    "ROOT_LEVELS",
     "Panels",
     "breakpoints",
     "panel_integrals",
     "quantile_in_band",
+    "root_cuts",
     "tail_integrals",
 ]
 
@@ -75,8 +80,8 @@ GAUSS7_WEIGHTS[[1, 3, 5]] = _WG[:3]
 GAUSS7_WEIGHTS[7] = _WG[3]
 GAUSS7_WEIGHTS[[13, 11, 9]] = _WG[:3]
 
-#: Multiples κ of |Re λ| around |Im λ| where the axis is cut for each root.
-ROOT_OFFSETS = np.array([-8.0, -3.0, -1.0, -0.3, 0.0, 0.3, 1.0, 3.0, 8.0])
+#: Geometric steps from a_j to S_j on each side of the j-th rightmost root.
+ROOT_LEVELS = (6, 3, 3)
 #: The fixed ladder of cuts in rad/s (shared by every gain point).
 LADDER = np.array([0.02, 0.05, 0.1, 0.2, 0.5, 1.0, 2.0, 5.0, 10.0, 20.0, 50.0, 100.0])
 #: Cuts of the mapped tail t = ω_c/ω.
@@ -101,15 +106,32 @@ def breakpoints(poles: np.ndarray, cuts: np.ndarray, omega_c: np.ndarray) -> np.
     omega_c : float ndarray, ``(n,)``
         Start of the tail per point.
     """
-    w = np.abs(poles.imag)[..., None] + ROOT_OFFSETS * np.abs(poles.real)[..., None]
-    # cuts left of 0 are mirrored (they refine the low frequencies instead of
-    # making empty panels)
-    w = np.abs(np.where(np.isfinite(w), w, 0.0)).reshape(poles.shape[0], -1)
+    w = root_cuts(poles)
     shared = np.broadcast_to(np.asarray(cuts, float), (poles.shape[0], len(cuts)))
     allcuts = np.concatenate(
         [np.zeros((poles.shape[0], 1)), shared, w, omega_c[:, None]], axis=1
     )
     return np.sort(np.clip(allcuts, 0.0, omega_c[:, None]), axis=1)
+
+
+def root_cuts(poles: np.ndarray) -> np.ndarray:
+    """The cuts around the peaks of the roots ``poles`` ``(n, k)``: ``(n, m)``.
+
+    Unknown (NaN) roots give cuts at 0 (empty panels).
+    """
+    n = poles.shape[0]
+    out = []
+    for j, levels in enumerate(ROOT_LEVELS[: poles.shape[1]]):
+        lam = poles[:, j]
+        known = np.isfinite(lam)
+        w = np.where(known, np.abs(lam.imag), 0.0)
+        a = np.where(known, np.maximum(np.abs(lam.real), 1e-9), 1e-9)
+        span = np.maximum.reduce([w, 10 * a, np.ones(n)])
+        d = a[:, None] * (span / a)[:, None] ** (np.arange(levels + 1) / levels)
+        d = np.concatenate([0.3 * a[:, None], d], axis=1)
+        cuts = np.concatenate([w[:, None], w[:, None] - d, w[:, None] + d], axis=1)
+        out.append(np.where(known[:, None], np.abs(cuts), 0.0))
+    return np.concatenate(out, axis=1) if out else np.zeros((n, 0))
 
 
 @dataclass(frozen=True, eq=False)
