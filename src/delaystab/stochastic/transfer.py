@@ -48,6 +48,10 @@ __all__ = [
 #: The outputs of the scalar models: ankle angle, centre of mass, centre of pressure.
 OUTPUTS = ("theta", "com", "cop")
 
+#: Evaluations from which :meth:`ScalarTransfer.power` runs compiled (below it,
+#: numpy: a single point does not pay numba's import).
+COMPILED_FROM = 50_000
+
 #: Units of each output and of its rate.
 OUTPUT_UNITS = {
     "theta": ("rad", "rad/s"),
@@ -191,6 +195,8 @@ class ScalarTransfer:
                 (D_k\\omega\\cos\\omega\\tau_k - P_k\\sin\\omega\\tau_k).
         """
         w = np.asarray(omega, float)
+        if w.ndim == 2 and len(self.shape) == 1 and w.size >= COMPILED_FROM:
+            return self._power_compiled(w)
         extra = w.ndim - len(self.shape)
         tail = (...,) + (None,) * extra
         w2 = w * w
@@ -208,6 +214,25 @@ class ScalarTransfer:
         out = self.noise_gain**2 * num / (re * re + im * im)
         if self.noise_tau > 0:
             out = out / (1.0 + (self.noise_tau * w) ** 2)
+        return out
+
+    def _power_compiled(self, w: np.ndarray) -> np.ndarray:
+        """:meth:`power` of a 1-d batch on ``(n, m)`` frequencies, compiled."""
+        from .kernels import power_kernel
+
+        out = np.empty(w.shape)
+        power_kernel()(
+            np.ascontiguousarray(self.dde.c0, float),
+            np.ascontiguousarray(self.dde.c1, float),
+            np.ascontiguousarray(self.dde.P, float),
+            np.ascontiguousarray(self.dde.D, float),
+            np.asarray(self.dde.delays, float),
+            np.asarray(self.output, float),
+            float(self.noise_gain),
+            float(self.noise_tau),
+            np.ascontiguousarray(w),
+            out,
+        )
         return out
 
     def subset(self, index: np.ndarray) -> ScalarTransfer:

@@ -339,6 +339,43 @@ VARIABLES = MappingProxyType(
         "cycle_period": Variable(
             "limit-cycle period (NaN: none settled)", "s", "limit-cycle period", "s"
         ),
+        # stationary sway under noise (units of the theta output; com and cop
+        # outputs write m and m/s)
+        "rms": Variable(
+            "RMS sway of the output (stationary, under noise)", "rad", "RMS sway", "rad"
+        ),
+        "velocity_rms": Variable(
+            "RMS sway velocity", "rad s-1", "RMS velocity", "rad/s"
+        ),
+        "mean_distance": Variable(
+            "mean distance E|y| (Gaussian)", "rad", "mean distance", "rad"
+        ),
+        "mean_velocity": Variable(
+            "mean velocity E|dy/dt| (Gaussian)", "rad s-1", "mean velocity", "rad/s"
+        ),
+        "rms_error": Variable("quadrature error estimate of the RMS sway", "rad"),
+        "unassisted_rms": Variable(
+            "RMS sway without exoskeleton (NaN: unassisted model unstable)",
+            "rad",
+            "unassisted RMS sway",
+            "rad",
+        ),
+        "unassisted_mean_velocity": Variable(
+            "mean velocity without exoskeleton (NaN: unassisted model unstable)",
+            "rad s-1",
+            "unassisted mean velocity",
+            "rad/s",
+        ),
+        "reduction_ratio": Variable(
+            "sway-reduction ratio: RMS sway over the unassisted RMS sway",
+            "1",
+            "RMS sway / unassisted RMS sway",
+            "",
+        ),
+        "status": Variable(
+            "stability status: 0 stable (measures computed), 1 unstable, 2 unverified",
+            "1",
+        ),
     }
 )
 

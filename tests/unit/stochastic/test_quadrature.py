@@ -60,6 +60,8 @@ CASES = {
     "P0 unassisted": reflex_model(2.13, 0.69, 0.2),
     "P0 assisted": assisted_model(2.13, 0.69, 0.2, 120.0, 25.0, 0.1),
     "near boundary": reflex_model(2.13, 0.44, 0.2),
+    # Re λ = -0.0017 1/s at 12.7 rad/s: a peak 1e-4 of its frequency wide
+    "at the boundary": assisted_model(2.13, 0.69, 0.2, 210.56, 758.88, 0.1),
 }
 
 
@@ -141,3 +143,19 @@ def test_power_is_abs_squared_of_the_transfer_function():
         rtol=1e-12,
         atol=0,
     )
+
+
+def test_compiled_power_equals_the_numpy_form():
+    from delaystab.stochastic.transfer import COMPILED_FROM
+
+    kpe = np.linspace(0.0, 400.0, 50)
+    dde = assisted_model(2.13, 0.69, 0.2, kpe, 30.0, 0.12)
+    tf = ScalarTransfer(dde, np.zeros((50, 1)), B, (1.0, 0.3, -0.1), 0.05)
+    w = np.linspace(0.0, 300.0, COMPILED_FROM // 50 + 1)[None, :] * np.ones((50, 1))
+    assert w.size >= COMPILED_FROM
+    compiled = tf.power(w)
+    small = np.concatenate([tf.subset(np.array([i])).power(w[i : i + 1, :100])
+                            for i in range(50)])  # fmt: skip
+    assert np.allclose(compiled[:, :100], small, rtol=1e-13, atol=0)
+    assert np.allclose(compiled, h2_complex(dde, B, (1.0, 0.3, -0.1), 0.05, w),
+                       rtol=1e-11, atol=0)  # fmt: skip
