@@ -23,6 +23,7 @@ include: "workflow/rules/charts.smk"
 include: "workflow/rules/tau_e_max.smk"
 include: "workflow/rules/tables.smk"
 include: "workflow/rules/nonlinear.smk"
+include: "workflow/rules/sway_stats.smk"
 include: "workflow/rules/figures.smk"
 
 

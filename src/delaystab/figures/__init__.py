@@ -12,7 +12,7 @@ from typing import Any
 
 from matplotlib.figure import Figure
 
-from . import charts, design, studies, timedomain
+from . import charts, design, studies, sway_stats, timedomain
 from .common import save
 
 __all__ = ["MAKERS", "draw_figure"]
@@ -32,6 +32,7 @@ MAKERS: dict[str, Callable[..., Figure]] = {
     "recovery": timedomain.recovery,
     "design": design.design,
     "design_margin": design.design_margin,
+    "sway_stats": sway_stats.sway_stats,
 }
 
 

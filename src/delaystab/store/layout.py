@@ -15,6 +15,8 @@ __all__ = [
     "HEALTH_TABLE",
     "RECOVERY",
     "RECOVERY_TABLE",
+    "SWAY_STATS",
+    "SWAY_TABLE",
     "TABLE1",
     "TAU_E_MAX_TABLE",
     "chart_file",
@@ -37,6 +39,10 @@ RECOVERY_TABLE = "tables/recovery.csv"
 #: Exoskeleton design (issue 11): the optimum per combination and its margins.
 DESIGN = "design.nc"
 DESIGN_TABLE = "tables/design.csv"
+#: Stationary sway under noise: maps over the exoskeleton gains of every panel,
+#: and the least-RMS gains beside the design's fastest decay.
+SWAY_STATS = "sway_stats.nc"
+SWAY_TABLE = "tables/sway.csv"
 
 
 def chunk_id(k: int) -> str:

@@ -195,7 +195,7 @@ def sway_stats_dataset(
     ``boundary_y``: the exact outline of each panel's stable set.
     """
     data = [_panel(p, settings) for p in panels]
-    y_unit, v_unit = OUTPUT_UNITS[settings.output]
+    y_unit = OUTPUT_UNITS[settings.output][0]
     unit = {
         "rms": y_unit,
         "mean_distance": y_unit,

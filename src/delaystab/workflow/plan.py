@@ -30,6 +30,7 @@ from .specs import (
     PanelChartSpec,
     PendulumChartSpec,
     ReflexChartSpec,
+    SwayStatsSpec,
     TauEMaxSpec,
 )
 
@@ -37,6 +38,7 @@ __all__ = [
     "DESIGN_FIGURES",
     "FIGURES",
     "NONLINEAR_FIGURES",
+    "SWAY_STATS_FIGURES",
     "FigureJob",
     "Plan",
     "panel_names",
@@ -85,6 +87,7 @@ FIGURES = (
     ("recovery", "figure_recovery", "recovery.rst"),
     ("design", "figure_design", "design.rst"),
     ("design_margin", "figure_design_margin", "design_margin.rst"),
+    ("sway_stats", "figure_sway_stats", "sway_stats.rst"),
 )
 
 #: The figures of the nonlinear model (planned only with ``nonlinear.enabled``).
@@ -92,6 +95,9 @@ NONLINEAR_FIGURES = frozenset({"sway4", "sway5", "recovery"})
 
 #: The figures drawn only with the design outputs on (``design.enabled``).
 DESIGN_FIGURES = ("design", "design_margin")
+
+#: The figures drawn only with ``sway_stats.enabled``.
+SWAY_STATS_FIGURES = ("sway_stats",)
 
 
 def _results(path: str) -> str:
@@ -149,6 +155,48 @@ class Plan(NonlinearSpecs):
             int(d["rounds"]),
             float(d["tau_max"]),
             float(d["gain_max"]),
+        )
+
+    @property
+    def sway_stats_enabled(self) -> bool:
+        return bool(self.config["sway_stats"]["enabled"])
+
+    def sway_stats_panels(
+        self,
+    ) -> list[tuple[str, str, tuple[float, float], float, float]]:
+        """(name, gain set, pair, τ_b, τ_e) of every sway map: the configured
+        ``sway_stats.panels`` (named ``sway_a``, ``sway_b``, ...) or, when null,
+        every Fig. 4/5 panel (named as its chart)."""
+        listed = self.config["sway_stats"]["panels"]
+        if listed is None:
+            named = list(self.panels.items())
+        else:
+            named = list(zip(panel_names("sway_", len(listed)), listed, strict=True))
+        return [
+            (
+                name,
+                p["gains"],
+                self.pair(p["gains"]),
+                float(p["tau_b"]),
+                float(p["tau_e"]),
+            )
+            for name, p in named
+        ]
+
+    def sway_stats_spec(self) -> SwayStatsSpec:
+        s = self.config["sway_stats"]
+        d = self.config["design"]
+        return SwayStatsSpec(
+            panels=tuple(self.sway_stats_panels()),
+            constants=self.constants,
+            modes=self.modes,
+            resolution=int(s["resolution"]),
+            intensity=float(s["noise"]["intensity"]),
+            noise_tau=float(s["noise"]["tau"]),
+            output=str(s["output"]),
+            band=_pair(s["band"]),
+            design_rounds=int(d["rounds"]),
+            design_starts=int(d["starts"]),
         )
 
     @property
@@ -329,6 +377,7 @@ class Plan(NonlinearSpecs):
             for name, rule, caption in FIGURES
             if (on or name not in NONLINEAR_FIGURES)
             and (self.design_enabled or name not in DESIGN_FIGURES)
+            and (self.sway_stats_enabled or name not in SWAY_STATS_FIGURES)
         ]
 
     def _figure(self, name: str, rule: str, caption: str) -> FigureJob:
@@ -386,6 +435,8 @@ class Plan(NonlinearSpecs):
             return {"recovery": _results(layout.RECOVERY), "charts": charts}, {}
         if name in DESIGN_FIGURES:
             return {"design": _results(layout.DESIGN)}, {}
+        if name in SWAY_STATS_FIGURES:
+            return {"sway_stats": _results(layout.SWAY_STATS)}, {}
         raise KeyError(name)  # pragma: no cover - FIGURES lists every name
 
     # --------------------------------------------------------------- targets
@@ -403,6 +454,8 @@ class Plan(NonlinearSpecs):
             out.append(_results(layout.RECOVERY))
         if self.design_enabled:
             out.append(_results(layout.DESIGN))
+        if self.sway_stats_enabled:
+            out.append(_results(layout.SWAY_STATS))
         return out
 
     def targets(self) -> list[str]:
@@ -427,6 +480,8 @@ class Plan(NonlinearSpecs):
             out.append(_results(layout.RECOVERY_TABLE))
         if self.design_enabled:
             out.append(_results(layout.DESIGN_TABLE))
+        if self.sway_stats_enabled:
+            out.append(_results(layout.SWAY_TABLE))
         for job in self.figures():
             out += job.outputs
         return out

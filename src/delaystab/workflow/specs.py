@@ -33,6 +33,7 @@ __all__ = [
     "RecoveryChunkSpec",
     "ReflexChartSpec",
     "SwaySpec",
+    "SwayStatsSpec",
     "TauEMaxSpec",
     "from_params",
     "to_params",
@@ -177,6 +178,26 @@ class SwaySpec:
     dt_out: float
     torque_limit: float
     gain_resolution: int
+
+
+@dataclass(frozen=True)
+class SwayStatsSpec:
+    """The sway-statistics job: every panel's map under noise (``sway_stats``).
+
+    ``panels``: (name, gain set, pair, τ_b, τ_e) per panel; ``design_rounds`` and
+    ``design_starts`` are the design's searches for the gains of fastest decay.
+    """
+
+    panels: tuple[tuple[str, str, Pair, float, float], ...]
+    constants: BodyConstants
+    modes: int
+    resolution: int
+    intensity: float
+    noise_tau: float
+    output: str
+    band: Pair
+    design_rounds: int
+    design_starts: int
 
 
 @dataclass(frozen=True)

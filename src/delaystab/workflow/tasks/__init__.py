@@ -15,6 +15,7 @@ area-map job, the geometry for a figure):
 * :mod:`.charts`: ``chart``, ``table_1``, ``table_convergence``;
 * :mod:`.tau_e`: ``tau_e_max``, ``table_tau_e_max``;
 * :mod:`.nonlinear`: ``sway``, ``recovery_chunk``, ``aggregate_recovery``;
+* :mod:`.sway_stats`: ``sway_stats``;
 * :mod:`.figures`: ``figure_*``.
 """
 
@@ -37,6 +38,7 @@ MODULES = {
     "run_sway": "nonlinear",
     "run_recovery_chunk": "nonlinear",
     "run_recovery_aggregate": "nonlinear",
+    "run_sway_stats": "sway_stats",
     "run_figure": "figures",
 }
 

@@ -1,0 +1,101 @@
+"""The sway maps under noise: one panel per map of ``sway_stats.nc``.
+
+Drawn from the dataset only: the reduction ratio (RMS sway over the unassisted
+RMS sway) where the unassisted model is stable, else the RMS sway itself, the
+exact boundary of the stable set stored with the map, the gains of least RMS
+sway and the design's gains of fastest decay.
+"""
+
+from __future__ import annotations
+
+import math
+
+import matplotlib.pyplot as plt
+import numpy as np
+import xarray as xr
+from matplotlib.colors import LogNorm
+from matplotlib.figure import Figure
+from matplotlib.lines import Line2D
+
+from ..store.registry import label
+
+__all__ = ["sway_stats"]
+
+
+def _panel(ax, ds: xr.Dataset, i: int):
+    x, y = ds.Kpe.values[i], ds.Kde.values[i]
+    ratio = math.isfinite(float(ds.unassisted_rms.values[i]))
+    field = ds.reduction_ratio.values[i] if ratio else ds.rms.values[i]
+    ok = field[np.isfinite(field)]
+    norm = LogNorm(*np.percentile(ok, [1, 99])) if ok.size and ok.min() > 0 else None
+    mesh = ax.pcolormesh(
+        x, y, field.T, shading="nearest", cmap="viridis_r", norm=norm, rasterized=True
+    )
+    ax.plot(ds.boundary_x.values[i], ds.boundary_y.values[i], color="k", lw=1.2)
+    if ok.size:
+        rms = ds.rms.values[i]
+        a, b = np.unravel_index(int(np.nanargmin(rms)), rms.shape)
+        ax.plot(x[a], y[b], "o", mfc="none", mec="w", mew=1.6, ms=8)
+    fx, fy = (
+        float(ds[k].values[i]) for k in ("fastest_decay_Kpe", "fastest_decay_Kde")
+    )
+    if math.isfinite(fx):
+        ax.plot(fx, fy, "x", color="r", mew=2, ms=8, clip_on=False)
+    ax.set_xlim(x[0], x[-1])
+    ax.set_ylim(y[0], y[-1])
+    ax.set_xlabel(label("Kpe"))
+    ax.set_ylabel(label("Kde"))
+    ax.set_title(
+        f"{ds.panel.values[i]}: {ds.gains.values[i]}, "
+        rf"$\tau_b$ = {float(ds.tau_b[i]):g} s, $\tau_e$ = {float(ds.tau_e[i]):g} s",
+        fontsize=9,
+    )
+    cb = ax.figure.colorbar(mesh, ax=ax, shrink=0.9)
+    unit = ds.rms.attrs.get("units", "")
+    cb.set_label(label("reduction_ratio") if ratio else f"RMS sway ({unit})")
+    return mesh
+
+
+def sway_stats(sway_stats: str, suptitle: str | None = None) -> Figure:
+    """The sway-reduction maps of every panel of ``sway_stats.nc``."""
+    with xr.open_dataset(sway_stats, engine="h5netcdf") as f:
+        ds = f.load()
+    n = ds.sizes["panel"]
+    cols = min(3, n)
+    rows = math.ceil(n / cols)
+    fig, axes = plt.subplots(
+        rows,
+        cols,
+        figsize=(4.8 * cols, 4.0 * rows),
+        squeeze=False,
+        layout="constrained",
+    )
+    for i in range(n):
+        _panel(axes.flat[i], ds, i)
+    for ax in axes.flat[n:]:
+        ax.set_visible(False)
+    handles = [
+        Line2D([], [], color="k", lw=1.2, label="exact stability boundary (eq. 27)"),
+        Line2D(
+            [],
+            [],
+            ls="",
+            marker="o",
+            mfc="none",
+            mec="0.3",
+            mew=1.6,
+            label="least RMS sway (grid)",
+        ),
+        Line2D(
+            [], [], ls="", marker="x", color="r", mew=2, label="fastest decay (design)"
+        ),
+    ]
+    fig.legend(handles=handles, loc="outside lower center", ncols=3, fontsize=9)
+    out = ds.attrs.get("output", "theta")
+    fig.suptitle(
+        suptitle
+        or f"Stationary sway of {out} under white torque noise: RMS sway over the "
+        "unassisted RMS sway (white: unstable)",
+        fontsize=11,
+    )
+    return fig

@@ -1,0 +1,56 @@
+"""Task of the ``sway_stats`` rule: the sway maps under noise and their table."""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Mapping
+from typing import Any
+
+from ...store.atomic import write_csv, write_netcdf
+from ...study.sway_stats import (
+    SWAY_HEADER,
+    SwayStatsPanel,
+    SwayStatsSettings,
+    sway_rows,
+    sway_stats_dataset,
+)
+from ..specs import SwayStatsSpec, from_params
+from .common import log, provenance
+
+__all__ = ["run_sway_stats"]
+
+
+def run_sway_stats(params: Mapping[str, Any], nc, csv) -> None:
+    """Rule ``sway_stats``: ``results/sway_stats.nc`` and ``tables/sway.csv``."""
+    spec = from_params(SwayStatsSpec, params)
+    t0, c0 = time.perf_counter(), time.process_time()
+    settings = SwayStatsSettings(
+        constants=spec.constants,
+        modes=spec.modes,
+        resolution=spec.resolution,
+        intensity=spec.intensity,
+        noise_tau=spec.noise_tau,
+        output=spec.output,
+        band=spec.band,
+        design_rounds=spec.design_rounds,
+        design_starts=spec.design_starts,
+    )
+    ds = sway_stats_dataset(
+        [SwayStatsPanel(*p) for p in spec.panels], settings, config=provenance(spec)
+    )
+    rows = sway_rows(ds)
+    for r in rows:
+        log.info(
+            "%s: least RMS %.4g at (%.4g, %.4g); fastest decay at (%.4g, %.4g), "
+            "RMS there %.4g",
+            r[0], r[8], r[6], r[7], r[10], r[11], r[13],
+        )  # fmt: skip
+    write_netcdf(ds, nc)
+    write_csv(csv, SWAY_HEADER, rows)
+    log.info(
+        "wrote %s and %s in %.1f s (%.1f CPU-s)",
+        nc,
+        csv,
+        time.perf_counter() - t0,
+        time.process_time() - c0,
+    )
