@@ -30,6 +30,7 @@ FIGURES = (
     "recovery",
     "design",
     "design_margin",
+    "sway_stats",
 )
 
 
@@ -71,6 +72,8 @@ def test_dry_run_of_the_default_config_plans_every_output(tmp_path):
         "aggregate_design": 1,
         "figure_design": 1,
         "figure_design_margin": 1,
+        "sway_stats": 1,
+        "figure_sway_stats": 1,
         "all": 1,
     }
     assert not (wd / "results").exists()
@@ -175,6 +178,42 @@ def test_tiny_run_produces_the_design_contract(tiny_run):
     with open(tiny_run / "results" / "tables" / "design.csv") as fh:
         rows = list(csv.DictReader(fh))
     assert len(rows) == 8 and {"kind", "alpha_opt_per_s"} <= set(rows[0])
+
+
+def test_tiny_run_produces_the_sway_stats_contract(tiny_run):
+    """sway_stats.nc: every Fig. 4/5 panel mapped, NaN exactly off the verified
+    stable points, the RMS at a stable point as QUADPACK's; tables/sway.csv."""
+    import math
+
+    from delaystab.model.models import assisted_model
+
+    from ..unit.stochastic.reference import integral_reference
+
+    with xr.open_dataset(tiny_run / "results" / "sway_stats.nc") as ds:
+        assert ds.rms.dims == ("panel", "i_Kpe", "i_Kde")
+        assert ds.sizes["i_Kpe"] == ds.sizes["i_Kde"] == 11
+        assert list(ds.panel.values) == ["fig4a", "fig4b", "fig4c",
+                                         "fig5a", "fig5b", "fig5c"]  # fmt: skip
+        for name in ds.data_vars:
+            assert {"units", "long_name"} <= set(ds[name].attrs), name
+        assert {"git_commit", "config_sha256", "galerkin_modes"} <= set(ds.attrs)
+        ok = ds.status.values == 0
+        assert np.all(np.isfinite(ds.rms.values) == ok)
+        assert np.all(np.isfinite(ds.mean_velocity.values) == ok)
+        i = 0
+        a, b = np.argwhere(ok[i])[0]
+        kpe, kde = float(ds.Kpe.values[i, a]), float(ds.Kde.values[i, b])
+        dde = assisted_model(
+            float(ds.Kpb_bar[i]), float(ds.Kdb_bar[i]), float(ds.tau_b[i]), kpe, kde,
+            float(ds.tau_e[i]),
+        )  # fmt: skip
+        ref = math.sqrt(integral_reference(dde, 1 / 60, 0) / math.pi)
+        assert float(ds.rms.values[i, a, b]) == pytest.approx(ref, rel=1e-8)
+        assert np.all(np.isfinite(ds.boundary_x.values[:, 0]))
+    with open(tiny_run / "results" / "tables" / "sway.csv") as fh:
+        rows = list(csv.DictReader(fh))
+    assert len(rows) == 6
+    assert {"least_rms", "rms_at_fastest_decay"} <= set(rows[0])
 
 
 def test_chunk_files_hold_maps_boundaries_and_health(tiny_run):

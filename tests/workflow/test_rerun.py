@@ -26,6 +26,7 @@ FIGURES = {
     "figure_recovery",
     "figure_design",
     "figure_design_margin",
+    "figure_sway_stats",
 }
 #: What the design keys rerun. The design runs inside the area-map jobs (they
 #: start from the margin maps those jobs compute, for free), so a design key
@@ -43,6 +44,8 @@ DESIGN_RERUNS = {
 }
 SWAY = {"sway", "figure_sway4", "figure_sway5"}
 RECOVERY = {"recovery_chunk", "aggregate_recovery", "figure_recovery"}
+#: The sway maps under noise (they also take the design's search settings).
+SWAY_STATS = {"sway_stats", "figure_sway_stats"}
 
 # (yaml overlay on tiny.yaml, rules that must rerun); `all` always reruns when
 # anything does.
@@ -69,6 +72,7 @@ RERUNS = [
             "aggregate_design",
             "figure_design",
             "figure_design_margin",
+            *SWAY_STATS,
         },
     ),
     # the recovery figure draws the linear boundary from the Fig. 5 charts
@@ -95,9 +99,10 @@ RERUNS = [
             *(FIGURES - {"figure_2"}),
             *SWAY,
             *RECOVERY,
+            "sway_stats",
         },
     ),
-    ("design:\n  rounds: 21\n", DESIGN_RERUNS),
+    ("design:\n  rounds: 21\n", DESIGN_RERUNS | SWAY_STATS),
     ("design:\n  tau_max: 0.9\n", DESIGN_RERUNS),
     # the starting map of the design command only: no job uses it
     ("design:\n  grid: 51\n", set()),
@@ -115,6 +120,9 @@ RERUNS = [
     ("nonlinear:\n  theta_fall: 0.13\n", SWAY | RECOVERY),
     ("nonlinear:\n  gravity: sin\n", SWAY | RECOVERY),
     ("nonlinear:\n  enabled: false\n", set()),
+    ("sway_stats:\n  resolution: 9\n", SWAY_STATS),
+    ("sway_stats:\n  noise: {tau: 0.1}\n", SWAY_STATS),
+    ("sway_stats:\n  enabled: false\n", set()),
 ]
 
 

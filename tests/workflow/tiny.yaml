@@ -28,3 +28,5 @@ nonlinear:
 design:
   starts: 1
   rounds: 20
+sway_stats:
+  resolution: 11

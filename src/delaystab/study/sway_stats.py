@@ -279,7 +279,7 @@ def sway_stats_dataset(
             axis_attrs("boundary", axis),
         )
     coords = {
-        "panel": ("panel", [p.name for p in panels]),
+        "panel": ("panel", [p.name for p in panels], attrs("panel")),
         "gains": ("panel", [p.gains for p in panels], attrs("gains")),
         "Kpb_bar": ("panel", [p.pair[0] for p in panels], attrs("Kpb_bar")),
         "Kdb_bar": ("panel", [p.pair[1] for p in panels], attrs("Kdb_bar")),

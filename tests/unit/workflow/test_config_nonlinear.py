@@ -50,7 +50,12 @@ def test_disabled_plans_nothing_nonlinear():
     assert plan.sway_figures == [] and plan.basin_panels == {}
     names = {f.name for f in plan.figures()}
     assert not names & {"sway4", "sway5", "recovery"}
-    assert not any("recovery" in t or "sway" in t for t in plan.targets())
+    # (sway_stats.nc, tables/sway.csv and their figure are the linear model's)
+    linear = {"results/sway_stats.nc", "results/tables/sway.csv"}
+    assert not any(
+        "recovery" in t or ("sway" in t and "sway_stats" not in t and t not in linear)
+        for t in plan.targets()
+    )
 
 
 @pytest.mark.parametrize(

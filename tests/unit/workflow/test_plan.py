@@ -75,9 +75,10 @@ def test_the_figure_table_and_the_targets():
     assert "results/areas.nc" in targets and "results/figures/fig7.pdf" in targets
     # every file the run writes: 4 x 3 chunks, 8 charts, 4 tau_e* files, areas.nc,
     # 5 tables, 2 formats of every figure; and the nonlinear model's 2 sways,
-    # 3 recovery chunks, recovery.nc and its table; design.nc and its table
+    # 3 recovery chunks, recovery.nc and its table; design.nc and its table;
+    # sway_stats.nc and its table
     assert set(plan.data_files()) <= set(targets)
-    n = 12 + 8 + 4 + 1 + 5 + 2 * len(FIGURES) + 2 + 3 + 1 + 1 + 2
+    n = 12 + 8 + 4 + 1 + 5 + 2 * len(FIGURES) + 2 + 3 + 1 + 1 + 2 + 2
     assert len(targets) == n == len(set(targets))
 
 
