@@ -143,10 +143,18 @@ BAD_CONFIGS = [
     ("negative tolerance", "health:\n  max_residual: -1.0e-6\n", "health.max_residual"),
     ("unknown window", "area_map:\n  window: quadrant\n", "area_map.window"),
     ("sway band upside down", "sway_stats:\n  band: [5.0, 0.15]\n", "sway_stats.band"),
-    ("negative noise intensity", "sway_stats:\n  noise: {intensity: -1.0}\n", "sway_stats.noise.intensity"),
+    (
+        "negative noise intensity",
+        "sway_stats:\n  noise: {intensity: -1.0}\n",
+        "sway_stats.noise.intensity",
+    ),
     ("unknown sway output", "sway_stats:\n  output: hip\n", "sway_stats.output"),
     ("sway map too fine", "sway_stats:\n  resolution: 5000\n", "sway_stats.resolution"),
-    ("sway panel of an unknown gain set", "sway_stats:\n  panels: [{gains: Q9, tau_b: 0.2, tau_e: 0.1}]\n", "sway_stats.panels[0].gains"),
+    (
+        "sway panel of an unknown gain set",
+        "sway_stats:\n  panels: [{gains: Q9, tau_b: 0.2, tau_e: 0.1}]\n",
+        "sway_stats.panels[0].gains",
+    ),
 ]
 
 #: Config overlays that look wrong to YAML but are right to a user: accepted.
@@ -255,12 +263,44 @@ BAD_CLI = [
         "--out",
     ),
     ("output missing", "boundary --tau-b 0.2 --kpb 2 --kdb 1 --tau-e 0.1", "--out"),
-    ("sway-stats: negative noise intensity", "sway-stats --tau-b 0.2 --kpb 2.13 --kdb 0.69 --noise-intensity -1", "--noise-intensity"),
-    ("sway-stats: noise time constant beyond 10 s", "sway-stats --tau-b 0.2 --kpb 2.13 --kdb 0.69 --noise-tau 50", "--noise-tau"),
-    ("sway-stats: unknown output", "sway-stats --tau-b 0.2 --kpb 2.13 --kdb 0.69 --output hip", "--output"),
-    ("sway-stats: band upside down", "sway-stats --tau-b 0.2 --kpb 2.13 --kdb 0.69 --band 5 0.15", "--band"),
-    ("sway-stats: band beyond 100 Hz", "sway-stats --tau-b 0.2 --kpb 2.13 --kdb 0.69 --band 0.15 500", "--band"),
-    ("sway-stats: simulation of 10 hours", "sway-stats --tau-b 0.2 --kpb 2.13 --kdb 0.69 --simulate 36000", "--simulate"),
-    ("sway-stats: simulated COP under white noise", "sway-stats --tau-b 0.2 --kpb 2.13 --kdb 0.69 --output cop --simulate 60", "--simulate"),
-    ("sway-stats: exoskeleton gains without a delay", "sway-stats --tau-b 0.2 --kpb 2.13 --kdb 0.69 --kpe 50", "--tau-e"),
+    (
+        "sway-stats: negative noise intensity",
+        "sway-stats --tau-b 0.2 --kpb 2.13 --kdb 0.69 --noise-intensity -1",
+        "--noise-intensity",
+    ),
+    (
+        "sway-stats: noise time constant beyond 10 s",
+        "sway-stats --tau-b 0.2 --kpb 2.13 --kdb 0.69 --noise-tau 50",
+        "--noise-tau",
+    ),
+    (
+        "sway-stats: unknown output",
+        "sway-stats --tau-b 0.2 --kpb 2.13 --kdb 0.69 --output hip",
+        "--output",
+    ),
+    (
+        "sway-stats: band upside down",
+        "sway-stats --tau-b 0.2 --kpb 2.13 --kdb 0.69 --band 5 0.15",
+        "--band",
+    ),
+    (
+        "sway-stats: band beyond 100 Hz",
+        "sway-stats --tau-b 0.2 --kpb 2.13 --kdb 0.69 --band 0.15 500",
+        "--band",
+    ),
+    (
+        "sway-stats: simulation of 10 hours",
+        "sway-stats --tau-b 0.2 --kpb 2.13 --kdb 0.69 --simulate 36000",
+        "--simulate",
+    ),
+    (
+        "sway-stats: simulated COP under white noise",
+        "sway-stats --tau-b 0.2 --kpb 2.13 --kdb 0.69 --output cop --simulate 60",
+        "--simulate",
+    ),
+    (
+        "sway-stats: exoskeleton gains without a delay",
+        "sway-stats --tau-b 0.2 --kpb 2.13 --kdb 0.69 --kpe 50",
+        "--tau-e",
+    ),
 ]
