@@ -178,8 +178,8 @@ def _text(p: dict) -> str:
         "frequency_dispersion",
     ):
         line = (
-            f"{k:>22}: {p[k]:.6g} {units[k]}  (quadrature error "
-            f"<= {p['error_estimate'][k]:.1e})"
+            f"{k:>22}: {p[k]:.6g} {units[k]}  (quadrature error estimate "
+            f"{p['error_estimate'][k]:.1e})"
         )
         if k in p["band_limited"]:
             line += f" [over 0-{p['band'][1]:g} Hz]"

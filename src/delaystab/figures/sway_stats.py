@@ -32,10 +32,9 @@ def _panel(ax, ds: xr.Dataset, i: int):
         x, y, field.T, shading="nearest", cmap="viridis_r", norm=norm, rasterized=True
     )
     ax.plot(ds.boundary_x.values[i], ds.boundary_y.values[i], color="k", lw=1.2)
-    if ok.size:
-        rms = ds.rms.values[i]
-        a, b = np.unravel_index(int(np.nanargmin(rms)), rms.shape)
-        ax.plot(x[a], y[b], "o", mfc="none", mec="w", mew=1.6, ms=8)
+    lx, ly = (float(ds[k].values[i]) for k in ("least_rms_Kpe", "least_rms_Kde"))
+    if math.isfinite(lx):
+        ax.plot(lx, ly, "o", mfc="none", mec="w", mew=1.6, ms=8, clip_on=False)
     fx, fy = (
         float(ds[k].values[i]) for k in ("fastest_decay_Kpe", "fastest_decay_Kde")
     )
@@ -84,7 +83,7 @@ def sway_stats(sway_stats: str, suptitle: str | None = None) -> Figure:
             mfc="none",
             mec="0.3",
             mew=1.6,
-            label="least RMS sway (grid)",
+            label="least RMS sway",
         ),
         Line2D(
             [], [], ls="", marker="x", color="r", mew=2, label="fastest decay (design)"

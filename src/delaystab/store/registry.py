@@ -372,6 +372,9 @@ VARIABLES = MappingProxyType(
             "RMS sway / unassisted RMS sway",
             "",
         ),
+        "least_rms_on_edge": Variable(
+            "1: the least RMS sway lies on the edge of the gain window", "1"
+        ),
         "status": Variable(
             "stability status: 0 stable (measures computed), 1 unstable, 2 unverified",
             "1",

@@ -26,6 +26,7 @@ from ..design.optimum import optimal_gains
 from ..geometry.outline import padded_window, region_outline
 from ..geometry.regions import exoskeleton_region
 from ..model.models import BodyConstants, assisted_model
+from ..spectrum.rightmost import rightmost
 from ..stochastic.sway import STATUS, stationary_sway
 from ..stochastic.transfer import OUTPUT_UNITS, output_polynomial
 from ..store.provenance import provenance_attrs
@@ -141,6 +142,7 @@ def _panel(p: SwayStatsPanel, s: SwayStatsSettings) -> dict[str, Any]:
         band_limited=res.measures.band_limited,
         outline=region_outline(region),
     )
+    out["least"] = _least_rms(p, s, out["rms"], kpe, kde)
     # the design: the gains of fastest decay, from this map as starting map
     best = None
     if np.any(np.isfinite(alpha)) and not region.empty:
@@ -168,6 +170,37 @@ def _panel(p: SwayStatsPanel, s: SwayStatsSettings) -> dict[str, Any]:
     else:
         out["fastest"] = (math.nan,) * 4
     return out
+
+
+#: Zoom rounds and points per axis of the refinement of the least-RMS point.
+ZOOM_ROUNDS, ZOOM_POINTS = 3, 11
+
+
+def _least_rms(p: SwayStatsPanel, s: SwayStatsSettings, rms, kpe, kde):
+    """(K_pe, K_de, RMS, on the window's edge) of least RMS sway.
+
+    From the map's minimum, :data:`ZOOM_ROUNDS` grids of :data:`ZOOM_POINTS`²
+    points, each over ±1 cell of the previous one (clipped to the window), every
+    grid one vectorized batch. NaN where no point of the map is stable.
+    """
+    if not np.any(np.isfinite(rms)):
+        return (math.nan, math.nan, math.nan, 0)
+    a, b = np.unravel_index(int(np.nanargmin(rms)), rms.shape)
+    x, y, best = float(kpe[a]), float(kde[b]), float(rms[a, b])
+    dx, dy = kpe[1] - kpe[0], kde[1] - kde[0]
+    lo, hi = (kpe[0], kde[0]), (kpe[-1], kde[-1])
+    for _ in range(ZOOM_ROUNDS):
+        xs = np.clip(np.linspace(x - dx, x + dx, ZOOM_POINTS), lo[0], hi[0])
+        ys = np.clip(np.linspace(y - dy, y + dy, ZOOM_POINTS), lo[1], hi[1])
+        X, Y = np.meshgrid(xs, ys, indexing="ij")
+        dde = assisted_model(*p.pair, p.tau_b, X, Y, p.tau_e, s.constants)
+        zoom = _sway(dde, s).measures.values["rms"]
+        if np.any(np.isfinite(zoom)) and np.nanmin(zoom) < best:
+            i, j = np.unravel_index(int(np.nanargmin(zoom)), zoom.shape)
+            x, y, best = float(X[i, j]), float(Y[i, j]), float(zoom[i, j])
+        dx, dy = 2 * dx / (ZOOM_POINTS - 1), 2 * dy / (ZOOM_POINTS - 1)
+    edge = int(x in (lo[0], hi[0]) or y in (lo[1], hi[1]))
+    return (x, y, best, edge)
 
 
 def _pad(curves: Sequence[np.ndarray]) -> np.ndarray:
@@ -271,6 +304,23 @@ def sway_stats_dataset(
         fastest[:, 3],
         attrs("rms", units=y_unit, long_name="RMS sway at the gains of fastest decay"),
     )
+    least = np.array([d["least"] for d in data], float).reshape(len(data), 4)
+    for i, (k, name) in enumerate((("Kpe", "least_rms_Kpe"), ("Kde", "least_rms_Kde"))):
+        variables[name] = (
+            "panel",
+            least[:, i],
+            attrs(k, long_name=f"{attrs(k)['long_name']} of least RMS sway"),
+        )
+    variables["least_rms"] = (
+        "panel",
+        least[:, 2],
+        attrs("rms", units=y_unit, long_name="least RMS sway over the panel's gains"),
+    )
+    variables["least_rms_on_edge"] = (
+        "panel",
+        least[:, 3].astype(np.int8),
+        attrs("least_rms_on_edge"),
+    )
     outline = _pad([d["outline"] for d in data])
     for k, axis in enumerate(("Kpe", "Kde")):
         variables[f"boundary_{'xy'[k]}"] = (
@@ -318,23 +368,26 @@ def sway_stats_dataset(
 def sway_rows(ds: xr.Dataset) -> list[list[Any]]:
     """One row of ``tables/sway.csv`` per panel (:data:`SWAY_HEADER`).
 
-    The least RMS sway is the grid minimum over the stable points; on the window's
-    edge it may continue outside (flagged).
+    The least RMS sway is the refined minimum of the map (:func:`_least_rms`); on
+    the window's edge it may continue outside (flagged). α there is recomputed
+    with the rightmost-root engine.
     """
     rows = []
+    modes = int(ds.attrs["galerkin_modes"])
     for i, name in enumerate(ds.panel.values):
-        rms = ds.rms.values[i]
-        kpe, kde = ds.Kpe.values[i], ds.Kde.values[i]
         fast = [float(ds[k].values[i]) for k in (
             "fastest_decay_Kpe", "fastest_decay_Kde", "fastest_decay_alpha",
             "rms_at_fastest_decay")]  # fmt: skip
-        if np.any(np.isfinite(rms)):
-            a, b = np.unravel_index(int(np.nanargmin(rms)), rms.shape)
-            least = [float(kpe[a]), float(kde[b]), float(rms[a, b])]
-            edge = int(a in (0, rms.shape[0] - 1) or b in (0, rms.shape[1] - 1))
-            alpha = float(ds.spectral_abscissa.values[i, a, b])
-        else:
-            least, edge, alpha = [math.nan] * 3, 0, math.nan
+        least = [float(ds[k].values[i]) for k in ("least_rms_Kpe", "least_rms_Kde",
+                                                   "least_rms")]  # fmt: skip
+        edge = int(ds.least_rms_on_edge.values[i])
+        alpha = math.nan
+        if np.isfinite(least[2]):
+            dde = assisted_model(
+                float(ds.Kpb_bar[i]), float(ds.Kdb_bar[i]), float(ds.tau_b[i]),
+                least[0], least[1], float(ds.tau_e[i]),
+            )  # fmt: skip
+            alpha = float(rightmost(dde, modes).spectral_abscissa)
         ratio = fast[3] / least[2] if np.isfinite(least[2]) else math.nan
         rows.append(
             [

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from delaystab.model.dde import LinearDDE
-from delaystab.model.models import assisted_model, reflex_model
+from delaystab.model.models import BodyConstants, assisted_model, reflex_model
 from delaystab.spectrum.rightmost import rightmost
 from delaystab.stochastic.measures import psd
 from delaystab.stochastic.simulate import (
@@ -24,7 +24,7 @@ from delaystab.stochastic.simulate import (
     welch_psd,
 )
 from delaystab.stochastic.sway import stationary_sway
-from delaystab.stochastic.transfer import ScalarTransfer
+from delaystab.stochastic.transfer import ScalarTransfer, output_polynomial
 
 J = 60.0
 B = 1 / J
@@ -73,6 +73,19 @@ def test_coloured_noise_simulation_agrees_with_the_quadrature():
     s = simulate_sway(dde, noise_gain=B, noise_tau=0.2, duration=600.0, seed=5)
     _within_three_se(rms_estimate(s.theta), float(q.measures.values["rms"]))
     _within_three_se(rms_estimate(s.rate), float(q.measures.values["velocity_rms"]))
+
+
+def test_cop_under_coloured_noise_agrees_with_the_quadrature():
+    # y = l theta - (J/(m g)) theta'': with coloured noise theta'' is the recorded
+    # right-hand side (no white impulse)
+    c = BodyConstants()
+    out = output_polynomial("cop", c)
+    dde, _ = CASES["P0 unassisted"]
+    q = stationary_sway(dde, noise_gain=B, noise_tau=0.1, output=out)
+    assert "rms" not in q.measures.band_limited
+    s = simulate_sway(dde, noise_gain=B, noise_tau=0.1, duration=600.0, seed=9)
+    y = out[0] * s.theta + out[2] * s.acceleration
+    _within_three_se(rms_estimate(y), float(q.measures.values["rms"]))
 
 
 @pytest.mark.parametrize("name", ["P0 unassisted", "P0 assisted"])

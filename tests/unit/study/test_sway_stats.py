@@ -91,7 +91,15 @@ def test_table_rows(ds):
     assert len(rows) == 2 and all(len(r) == len(SWAY_HEADER) for r in rows)
     for i, r in enumerate(rows):
         row = dict(zip(SWAY_HEADER, r, strict=True))
-        assert row["least_rms"] == pytest.approx(float(np.nanmin(ds.rms.values[i])))
+        # the refined minimum: no worse than the map's, and its RMS is the RMS at
+        # its gains (QUADPACK)
+        assert 0 < row["least_rms"] <= float(np.nanmin(ds.rms.values[i]))
+        p = PANELS[i]
+        dde = assisted_model(*p.pair, p.tau_b, row["least_rms_Kpe_Nm_per_rad"],
+                             row["least_rms_Kde_Nms_per_rad"], p.tau_e, C)  # fmt: skip
+        ref = math.sqrt(2.0 * integral_reference(dde, 1 / C.inertia, 0) / math.pi)
+        assert row["least_rms"] == pytest.approx(ref, rel=1e-7)
+        assert row["alpha_at_least_rms_per_s"] < 0
         assert row["rms_at_fastest_over_least_rms"] == pytest.approx(
             row["rms_at_fastest_decay"] / row["least_rms"]
         )
