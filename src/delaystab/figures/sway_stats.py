@@ -16,6 +16,7 @@ import xarray as xr
 from matplotlib.colors import LogNorm
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
+from matplotlib.ticker import NullFormatter
 
 from ..store.registry import label
 
@@ -28,8 +29,17 @@ def _panel(ax, ds: xr.Dataset, i: int):
     field = ds.reduction_ratio.values[i] if ratio else ds.rms.values[i]
     ok = field[np.isfinite(field)]
     norm = LogNorm(*np.percentile(ok, [1, 99])) if ok.size and ok.min() > 0 else None
-    mesh = ax.pcolormesh(
-        x, y, field.T, shading="nearest", cmap="viridis_r", norm=norm, rasterized=True
+    # a uniform grid: an image (cells centred on the grid points), cheaper to
+    # draw than a mesh
+    hx, hy = 0.5 * (x[1] - x[0]), 0.5 * (y[1] - y[0])
+    mesh = ax.imshow(
+        field.T,
+        origin="lower",
+        extent=(x[0] - hx, x[-1] + hx, y[0] - hy, y[-1] + hy),
+        aspect="auto",
+        interpolation="nearest",
+        cmap="viridis_r",
+        norm=norm,
     )
     ax.plot(ds.boundary_x.values[i], ds.boundary_y.values[i], color="k", lw=1.2)
     lx, ly = (float(ds[k].values[i]) for k in ("least_rms_Kpe", "least_rms_Kde"))
@@ -50,6 +60,7 @@ def _panel(ax, ds: xr.Dataset, i: int):
         fontsize=9,
     )
     cb = ax.figure.colorbar(mesh, ax=ax, shrink=0.9)
+    cb.ax.yaxis.set_minor_formatter(NullFormatter())
     unit = ds.rms.attrs.get("units", "")
     cb.set_label(label("reduction_ratio") if ratio else f"RMS sway ({unit})")
     return mesh

@@ -3,12 +3,14 @@
 An unstable model has no stationary sway. Every point of a batch gets the
 project's rightmost root (:func:`delaystab.spectrum.rightmost.rightmost`) and an
 independent count of the roots right of the imaginary axis by the argument
-principle (:func:`delaystab.spectrum.rootcount.count_roots_right_of`); the
-measures are computed only where both say stable (status ``stable``); where both
-say unstable the status is ``unstable``; anywhere else (they disagree, the count is
-undetermined, or a root was missed) ``unverified``. ``full_check`` replaces the
-count by :func:`delaystab.spectrum.rightmost.verify` (also counts the roots right
-of the reported one, as the ``rightmost`` command does).
+principle (:func:`delaystab.spectrum.rootcount.count_roots_right_of`) where the
+engine says stable; the measures are computed only where both say stable (status
+``stable``). The status is ``unstable`` where the engine found an exact root right
+of the axis (residual :math:`|\\Delta| <` :data:`RESIDUAL`: a proof) or the count
+finds one; anywhere else (the count is undetermined) ``unverified``.
+``full_check`` replaces the count by :func:`delaystab.spectrum.rightmost.verify`
+(it also counts the roots right of the reported one, as the ``rightmost`` command
+does).
 """
 
 from __future__ import annotations
@@ -30,6 +32,8 @@ __all__ = ["POLES", "STATUS", "SwayResult", "stationary_sway"]
 STATUS = ("stable", "unstable", "unverified")
 #: How many rightmost roots place the quadrature nodes.
 POLES = 3
+#: |Δ(λ)| below which a polished root right of the axis proves instability.
+RESIDUAL = 1e-6
 
 
 @dataclass(frozen=True, eq=False)
@@ -85,12 +89,21 @@ def stationary_sway(
         verified = np.asarray(check.verified)
         status = np.where(verified, np.where(engine_stable, 0, 1), 2)
     else:
-        count = np.asarray(count_roots_right_of(dde, 0.0))
-        status = np.where(
-            engine_stable & (count == 0),
-            0,
-            np.where(~engine_stable & (count > 0), 1, 2),
+        # stable needs the count (no root right of the axis); unstable is proved
+        # by the exact root the engine found there (|Δ| small, Re λ > 0)
+        status = np.full(dde.shape, 2, np.int8)
+        found = (
+            ~engine_stable
+            & (np.asarray(res.root.real) > 0)
+            & np.isfinite(res.residual)
+            & (np.asarray(res.residual) < RESIDUAL)
         )
+        status[found] = 1
+        check = engine_stable & ~found
+        if np.any(check):
+            sub = dde[check] if dde.shape else dde
+            count = np.asarray(count_roots_right_of(sub, 0.0))
+            status[check] = np.where(count == 0, 0, np.where(count > 0, 1, 2))
     status = np.asarray(status, np.int8).reshape(dde.shape)
     values = {m: np.full(dde.shape, np.nan) for m in MEASURES}
     errors = {m: np.full(dde.shape, np.nan) for m in MEASURES}

@@ -50,7 +50,7 @@ OUTPUTS = ("theta", "com", "cop")
 
 #: Evaluations from which :meth:`ScalarTransfer.power` runs compiled (below it,
 #: numpy: a single point does not pay numba's import).
-COMPILED_FROM = 50_000
+COMPILED_FROM = 4096
 
 #: Units of each output and of its rate.
 OUTPUT_UNITS = {
