@@ -60,7 +60,12 @@ def _panel(ax, ds: xr.Dataset, i: int):
         fontsize=9,
     )
     cb = ax.figure.colorbar(mesh, ax=ax, shrink=0.9)
-    cb.ax.yaxis.set_minor_formatter(NullFormatter())
+    if norm is not None:
+        # five plain labels over the log scale (mathtext minor labels cost most
+        # of the drawing)
+        ticks = np.geomspace(norm.vmin, norm.vmax, 5)
+        cb.set_ticks(ticks, labels=[f"{t:.2g}" for t in ticks])
+        cb.ax.yaxis.set_minor_formatter(NullFormatter())
     unit = ds.rms.attrs.get("units", "")
     cb.set_label(label("reduction_ratio") if ratio else f"RMS sway ({unit})")
     return mesh
