@@ -112,3 +112,17 @@ def test_bench_sway_runs():
     assert out.returncode == 0, out.stderr
     data = json.loads(out.stdout)
     assert data["stable_points"] > 0 and data["map_wall_s"] > 0
+
+
+@pytest.mark.parametrize("command", ["sway-stats", "bench-sway"])
+def test_help(command):
+    out = run(command, "--help")
+    assert out.returncode == 0 and "usage" in out.stdout
+
+
+def test_help_shows_the_schema_defaults():
+    from delaystab.workflow.schema import default
+
+    out = run("sway-stats", "--help")
+    band = default("sway_stats.band")
+    assert f"default {band[0]:g} {band[1]:g}" in " ".join(out.stdout.split())
