@@ -58,6 +58,7 @@ nav:
       - The rightmost-root engine: fast-engine.md
       - Exoskeleton design: design.md
       - The nonlinear model: nonlinear.md
+      - Sway under noise: sway.md
   - Verification: verification.md
   - Bad input: bad-input.md
   - Architecture: architecture.md
@@ -67,6 +68,7 @@ nav:
       - geometry: api/geometry.md
       - design: api/design.md
       - timedomain: api/timedomain.md
+      - stochastic: api/stochastic.md
       - study: api/study.md
       - store: api/store.md
   - Changelog: changelog.md
