@@ -63,17 +63,25 @@ def commensurate_step(
     if not (math.isfinite(max_step) and max_step > 0):
         raise ValueError(f"max_step must be positive and finite, got {max_step!r}")
     n0 = max(1, math.ceil(vals[0] / max_step - 1e-9))
-    n = np.arange(n0, max(n0 + 1, math.ceil(vals[0] * max_refine / max_step)) + 1)
-    h = vals[0] / n
-    ratio = vals[:, None] / h[None, :]
-    ok = np.all(np.abs(ratio - np.round(ratio)) <= MULTIPLE_TOL, axis=0)
-    if not np.any(ok):
-        raise ValueError(
-            f"no common step in [{max_step / max_refine:.3g}, {max_step:.3g}] s "
-            f"divides the delays and output step {[float(v) for v in vals]} s; "
-            "give them on a coarser grid (e.g. whole milliseconds)"
-        )
-    return float(h[np.argmax(ok)])
+    n1 = max(n0 + 1, math.ceil(vals[0] * max_refine / max_step))
+    # candidates in blocks: memory stays small however many there are, and the
+    # search ends at the first block that holds a common step (usually the first)
+    for start in range(n0, n1 + 1, CANDIDATE_BLOCK):
+        n = np.arange(start, min(start + CANDIDATE_BLOCK, n1 + 1))
+        h = vals[0] / n
+        ratio = vals[:, None] / h[None, :]
+        ok = np.all(np.abs(ratio - np.round(ratio)) <= MULTIPLE_TOL, axis=0)
+        if np.any(ok):
+            return float(h[np.argmax(ok)])
+    raise ValueError(
+        f"no common step in [{max_step / max_refine:.3g}, {max_step:.3g}] s "
+        f"divides the delays and output step {[float(v) for v in vals]} s; "
+        "give them on a coarser grid (e.g. whole milliseconds)"
+    )
+
+
+#: Candidate steps tested at once by :func:`commensurate_step`.
+CANDIDATE_BLOCK = 4096
 
 
 def hermite_mid(y0, d0, y1, d1, h: float):

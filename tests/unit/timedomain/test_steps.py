@@ -64,3 +64,38 @@ def test_hermite_midpoint_is_exact_for_cubics(rng):
         for k in (0.1, 0.05)
     ]
     assert 14 < errs[0] / errs[1] < 18
+
+
+def _first_common_step(values, max_step, max_refine=1000):
+    """Slow reference: try n = ceil(v0 / max_step), ... one at a time."""
+    v0 = values[0]
+    n = max(1, int(np.ceil(v0 / max_step - 1e-9)))
+    while n <= np.ceil(v0 * max_refine / max_step):
+        h = v0 / n
+        if all(abs(v / h - round(v / h)) <= 1e-6 for v in values):
+            return h
+        n += 1
+    return None
+
+
+def test_a_common_step_beyond_the_first_block_of_candidates():
+    # h = 1/5000 s is the 5000th candidate: past the first block of 4096
+    values = (1.0, 1 / 5000)
+    reference = _first_common_step(values, 1.0, 10**4)
+    assert reference == pytest.approx(1 / 5000, rel=1e-12)
+    assert commensurate_step(values, 1.0, max_refine=10**4) == reference
+
+
+def test_a_tiny_max_step_needs_little_memory():
+    """Once every candidate down to max_step / 1000 was held at once: 0.2 s at
+    1e-7 s meant 2e9 candidates and a process past 23 GB."""
+    import tracemalloc
+
+    tracemalloc.start()
+    try:
+        h = commensurate_step((0.2, 0.1, 0.01), 1e-7)
+        _, peak = tracemalloc.get_traced_memory()
+    finally:
+        tracemalloc.stop()
+    assert h == pytest.approx(1e-7, rel=1e-12)
+    assert peak < 5e6
