@@ -15,6 +15,8 @@ from collections.abc import Iterator, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from .integrity import with_checksums
+
 if TYPE_CHECKING:  # only a type here: writing CSV or HDF5 needs no xarray
     import xarray as xr
 
@@ -137,9 +139,10 @@ def exit_on_sigterm() -> Iterator[None]:
 
 
 def write_netcdf(ds: xr.Dataset, path) -> None:
-    """Write a dataset as NetCDF-4 (h5netcdf), atomically."""
+    """Write a dataset as NetCDF-4 (h5netcdf), atomically, every variable with a
+    checksum (:func:`~delaystab.store.integrity.with_checksums`)."""
     with atomic_path(path) as tmp:
-        ds.to_netcdf(tmp, engine="h5netcdf")
+        with_checksums(ds).to_netcdf(tmp, engine="h5netcdf")
 
 
 def write_csv(path, header: Sequence[str], rows: Sequence[Sequence[Any]]) -> None:

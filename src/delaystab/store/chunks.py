@@ -6,7 +6,7 @@ combination of the chunk); the closed-form boundary of combination ``i`` in
 an (m, 2) array of (K_pe, K_de) in N·m/rad and N·m·s/rad with NaN rows between
 pieces. Metadata of every dataset comes from :mod:`~delaystab.store.registry`.
 
-With the design outputs on (issue 11) a chunk also holds, per combination, the
+With the design outputs on, a chunk also holds, per combination, the
 optimum of :data:`DESIGN` (written only when given: files without them are the
 files of before, dataset for dataset).
 """
@@ -20,7 +20,15 @@ import h5py
 import numpy as np
 
 from .atomic import atomic_path
-from .integrity import COMPLETE, DamagedFileError, problem
+from .integrity import (
+    COMPLETE,
+    VALUE_DIGEST,
+    DamagedFileError,
+    checksum_options,
+    filterable,
+    problem,
+    value_digest,
+)
 from .registry import VARIABLES
 
 __all__ = [
@@ -96,28 +104,32 @@ def write_chunk(
             f.attrs[key] = val
         f.attrs["chunk_format"] = CHUNK_FORMAT
         for name in SCALARS:
-            f.create_dataset(name, data=np.asarray(fields[name]), track_times=False)
+            _dataset(f, name, fields[name])
         for name in ARRAYS:
-            f.create_dataset(
-                name,
-                data=np.asarray(fields[name]),
-                track_times=False,
-                compression="gzip",
-                shuffle=True,
-            )
+            _dataset(f, name, fields[name], compression="gzip", shuffle=True)
         for group in POLYLINES:
             g = f.create_group(group)
             for i, line in enumerate(polylines[group]):
-                g.create_dataset(f"{i:03d}", data=line, track_times=False)
+                _dataset(g, f"{i:03d}", line)
         design = [n for n in DESIGN if n in fields]
         for name in design:
             data = np.asarray(fields[name])
             if data.dtype.kind in "OUS":
                 data = data.astype(h5py.string_dtype())
-            f.create_dataset(name, data=data, track_times=False)
+            _dataset(f, name, data)
         for name in (*SCALARS, *ARRAYS, *design):
             f[name].attrs.update(VARIABLES[name].attrs)
         f.attrs[COMPLETE] = True  # last: a file without it is not finished
+
+
+def _dataset(group, name: str, data, **options) -> None:
+    """A dataset with its checksum (every chunk file dataset has a leading axis)."""
+    data = np.asarray(data)
+    d = group.create_dataset(
+        name, data=data, track_times=False, **checksum_options(data), **options
+    )
+    if not filterable(data):
+        d.attrs[VALUE_DIGEST] = value_digest(d[()])
 
 
 def read_chunk(path, fields: Collection[str] | None = None) -> dict[str, Any]:
@@ -132,12 +144,9 @@ def read_chunk(path, fields: Collection[str] | None = None) -> dict[str, Any]:
         If the file cannot be read or is incomplete; the message names the file and
         says how to recover (delete it and rerun the workflow).
     """
-    why = problem(path)
+    why = problem(path, data=False)  # the values are checked as they are read
     if why is not None:
-        raise DamagedFileError(
-            f"{path}: damaged chunk file: {why}; delete it and run snakemake again "
-            "to rebuild it (the workflow also sets damaged files aside by itself)"
-        )
+        raise _damaged(path, why)
     wanted = None if fields is None else set(fields)
     unknown = sorted((wanted or set()) - {*SCALARS, *ARRAYS, *DESIGN, *POLYLINES})
     if unknown:
@@ -146,16 +155,27 @@ def read_chunk(path, fields: Collection[str] | None = None) -> dict[str, Any]:
     def want(name: str) -> bool:
         return wanted is None or name in wanted
 
-    with h5py.File(path, "r") as f:
-        out: dict[str, Any] = {
-            name: f[name][()] for name in (*SCALARS, *ARRAYS) if want(name)
-        }
-        for name in DESIGN:
-            if name in f and want(name):
-                data = f[name]
-                out[name] = data.asstr()[()] if name == "kind" else data[()]
-        for group in POLYLINES:
-            if group in f and want(group):
-                out[group] = [f[group][k][()] for k in sorted(f[group])]
-        out["attrs"] = dict(f.attrs)
+    try:
+        with h5py.File(path, "r") as f:
+            out: dict[str, Any] = {
+                name: f[name][()] for name in (*SCALARS, *ARRAYS) if want(name)
+            }
+            for name in DESIGN:
+                if name in f and want(name):
+                    data = f[name]
+                    out[name] = data.asstr()[()] if name == "kind" else data[()]
+            for group in POLYLINES:
+                if group in f and want(group):
+                    out[group] = [f[group][k][()] for k in sorted(f[group])]
+            out["attrs"] = dict(f.attrs)
+    except Exception as err:  # a Fletcher-32 mismatch, or any other damage
+        why = f"HDF5 cannot read it ({type(err).__name__}: {err})"
+        raise _damaged(path, why) from None
     return out
+
+
+def _damaged(path, why: str) -> DamagedFileError:
+    return DamagedFileError(
+        f"{path}: damaged chunk file: {why}; delete it and run snakemake again "
+        "to rebuild it (the workflow also sets damaged files aside by itself)"
+    )

@@ -5,7 +5,8 @@ xarray and pandas take about half a second to import, more than a whole
 h5netcdf directly. :func:`write_fields` writes what ``xarray.Dataset(...)
 .to_netcdf(engine="h5netcdf")`` writes for the same :class:`Fields` (dimension
 scales in the order of the coordinates, ``_FillValue`` NaN on floating-point
-variables, attributes as h5netcdf stores them); the tests compare the two files
+variables, attributes as h5netcdf stores them, the checksums of
+:func:`~delaystab.store.atomic.write_netcdf`); the tests compare the two files
 attribute by attribute and as datasets.
 """
 
@@ -18,6 +19,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from .atomic import atomic_path
+from .integrity import VALUE_DIGEST, checksum_options, filterable, value_digest
 
 if TYPE_CHECKING:  # pragma: no cover
     import xarray as xr
@@ -72,9 +74,13 @@ def write_fields(fields: Fields, path) -> None:
 def _variable(f, name: str, dims: tuple[str, ...], values, attrs) -> None:
     values = np.asarray(values)
     fill = _fill(values)
-    v = f.create_variable(name, dims, values.dtype, fillvalue=fill)
+    v = f.create_variable(
+        name, dims, values.dtype, fillvalue=fill, **checksum_options(values)
+    )
     v[...] = values
     if fill is not None:
         v.attrs["_FillValue"] = fill
     for key, value in attrs.items():
         v.attrs[key] = value
+    if not filterable(values):
+        v.attrs[VALUE_DIGEST] = value_digest(v[()])
