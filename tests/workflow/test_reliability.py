@@ -16,6 +16,7 @@ import xarray as xr
 from delaystab.workflow.config import ConfigError, validate_config
 
 from ..bad_inputs import BAD_CONFIGS
+from ..tools.damage import flip_data_byte, garble_header
 from .conftest import SNAKEMAKE, TINY, copy_workflow, planned_rules, snakemake
 
 pytestmark = pytest.mark.workflow
@@ -225,10 +226,49 @@ def test_a_truncated_areas_file_is_rebuilt_not_used(tiny_copy):
     data = areas.read_bytes()
     areas.write_bytes(data[: len(data) // 2])
     out = snakemake(tiny_copy, "-n", "--configfile", str(TINY))
-    planned = planned_rules(out.stdout)
-    assert planned.get("aggregate_areas") == 1 and "area_map_chunk" not in planned
-    snakemake(tiny_copy, "-j2", "--configfile", str(TINY))
+    assert "areas.nc is damaged" in out.stdout + out.stderr
+    assert areas.read_bytes() == data[: len(data) // 2]  # a dry run touches nothing
+    out = snakemake(tiny_copy, "-j2", "--configfile", str(TINY))
+    ran = planned_rules(out.stdout + out.stderr)
+    assert ran.get("aggregate_areas") == 1 and "area_map_chunk" not in ran
     _assert_identical(_maps(tiny_copy), before)
+
+
+def test_a_changed_data_byte_is_reported_by_a_dry_run_then_rebuilt(tiny_copy):
+    """Bytes changed inside the stored ``area`` values of a chunk: the
+    Fletcher-32 sum catches them; ``-n`` says so and renames nothing, the next run
+    sets the file aside and rebuilds it (it was aggregated as it was before)."""
+    chunk = tiny_copy / "results" / "area_map" / "P0" / "chunk_0000.h5"
+    before = _maps(tiny_copy)
+    flip_data_byte(chunk, "area", at=5)
+    damaged = chunk.read_bytes()
+    out = snakemake(tiny_copy, "-n", "--configfile", str(TINY))
+    text = out.stdout + out.stderr
+    assert "chunk_0000.h5 is damaged" in text and "a run (not -n) moves it" in text
+    assert "'area'" in text
+    assert chunk.read_bytes() == damaged
+    assert not list(chunk.parent.glob("*.damaged"))
+    out = snakemake(tiny_copy, "-j2", "--configfile", str(TINY))
+    text = out.stdout + out.stderr
+    assert "chunk_0000.h5 is damaged" in text and "it will be rebuilt" in text
+    assert (chunk.parent / "chunk_0000.h5.damaged").read_bytes() == damaged
+    _assert_identical(_maps(tiny_copy), before)
+
+
+def test_garbage_in_the_metadata_of_a_result_does_not_stop_snakemake(tiny_copy):
+    """It raised RuntimeError (incorrect metadata checksum) through the check,
+    which caught OSError only: every snakemake command, even -n, stopped."""
+    sway = tiny_copy / "results" / "sway" / "fig4.nc"
+    with xr.open_dataset(sway, engine="h5netcdf") as ds:
+        theta = ds.theta.values
+    garble_header(sway, "theta")
+    out = snakemake(tiny_copy, "-n", "--configfile", str(TINY))
+    assert "fig4.nc is damaged" in out.stdout + out.stderr
+    assert not sway.with_name("fig4.nc.damaged").exists()
+    snakemake(tiny_copy, "-j2", "--configfile", str(TINY))
+    assert sway.with_name("fig4.nc.damaged").exists()
+    with xr.open_dataset(sway, engine="h5netcdf") as ds:
+        assert np.array_equal(ds.theta.values, theta, equal_nan=True)
 
 
 def test_yaml_exponent_numbers_are_numbers(tmp_path):

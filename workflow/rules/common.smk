@@ -7,13 +7,24 @@ from delaystab.workflow.specs import to_params
 
 PLAN = Plan(config)
 
-# A damaged result file (truncated, garbage, unfinished) is set aside as *.damaged:
-# every result is a target of `rule all`, so this run rebuilds it and what uses it.
-for _path, _why in quarantine(PLAN.data_files()):
-    print(
-        f"WARNING: {_path.with_suffix('')} is damaged ({_why}); moved to {_path}, "
-        "it will be rebuilt"
-    )
+# A damaged result file (truncated, garbage, unfinished, a stored value whose
+# checksum fails) is set aside as *.damaged: every result is a target of `rule all`,
+# so this run rebuilds it and what uses it. A dry run (-n) only says what a run
+# would set aside; jobs that Snakemake starts in their own process (cluster jobs)
+# leave it to the main process.
+DRY_RUN = bool(workflow.output_settings.dryrun)
+if workflow.exec_mode.name == "DEFAULT":
+    for _path, _why in quarantine(PLAN.data_files(), dry_run=DRY_RUN):
+        if DRY_RUN:
+            print(
+                f"WARNING: {_path.with_suffix('')} is damaged ({_why}); a run (not "
+                f"-n) moves it to {_path} and rebuilds it"
+            )
+        else:
+            print(
+                f"WARNING: {_path.with_suffix('')} is damaged ({_why}); moved to "
+                f"{_path}, it will be rebuilt"
+            )
 
 
 wildcard_constraints:
