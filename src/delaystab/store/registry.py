@@ -178,7 +178,7 @@ VARIABLES = MappingProxyType(
             "exoskeleton derivative gain proven stable nearest to tau_e*",
             "N m s rad-1",
         ),
-        # exoskeleton design (issue 11): the optimum of each combination
+        # exoskeleton design: the optimum of each combination
         "Kpe_opt": Variable(
             "exoskeleton proportional gain of smallest spectral abscissa",
             "N m rad-1",
@@ -296,6 +296,11 @@ VARIABLES = MappingProxyType(
             "exoskeleton torque limit (inf: none)", "N m", "torque limit", "N·m"
         ),
         "step": Variable("integration step", "s"),
+        "point": Variable(
+            "flat index of the gain point in its recovery map (torque limit, K_pe, "
+            "K_de)",
+            "1",
+        ),
         "Kpe_grid": Variable(
             "exoskeleton proportional gain K_pe of the grid",
             "N m rad-1",

@@ -161,7 +161,7 @@ def recovery_chunk(
     return xr.Dataset(
         data,
         coords={
-            "point": ("point", np.arange(start, stop), {"long_name": "flat index"}),
+            "point": ("point", np.arange(start, stop), attrs("point")),
             "torque_limit": ("point", lim, attrs("torque_limit")),
             "Kpe": ("point", kpe, attrs("Kpe")),
             "Kde": ("point", kde, attrs("Kde")),

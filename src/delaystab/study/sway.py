@@ -10,6 +10,7 @@ nonlinear model (:mod:`delaystab.timedomain`) and with its linearization
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -312,7 +313,7 @@ def trajectory_dataset(
             "title": "Trajectory of the nonlinear balance model",
             "model": "linear (eq. 27)" if model.linear else "nonlinear (eqs. 17-22)",
             "tau_b": model.tau_b,
-            "tau_e": -1.0 if model.tau_e is None else model.tau_e,
+            "tau_e": math.nan if model.tau_e is None else model.tau_e,
             "exoskeleton": int(model.tau_e is not None),
             "Kpb_bar": val(gains.Kpb_bar),
             "Kdb_bar": val(gains.Kdb_bar),

@@ -85,7 +85,7 @@ def test_chunks_cover_the_map_and_carry_the_linear_verdict(recovery_files):
     with xr.open_dataset(recovery_files[1]) as ds:
         assert ds.point.values.tolist() == [3, 4, 5]
         assert list(ds.torque_limit.values) == [math.inf, 20.0, 20.0]
-        for name in ds.data_vars:
+        for name in ds.variables:  # coordinates too: point had no units
             assert {"long_name", "units"} <= set(ds[name].attrs), name
         dde = assisted_model(1.8, 1.0, 0.2, ds.Kpe.values, ds.Kde.values, 0.1)
         np.testing.assert_allclose(
