@@ -141,6 +141,21 @@ BAD_CONFIGS = [
     ("unknown figure format", "figures:\n  formats: [jpg]\n", "figures.formats[0]"),
     ("dpi too small", "figures:\n  dpi: 10\n", "figures.dpi"),
     ("negative tolerance", "health:\n  max_residual: -1.0e-6\n", "health.max_residual"),
+    (
+        "integration step far too small",
+        "nonlinear:\n  max_step: 1.0e-7\n",
+        "nonlinear.max_step",
+    ),
+    (
+        "recovery maps beyond the CPU limit",
+        "nonlinear:\n  max_step: 1.0e-5\n  horizon: 600\n  basin:\n    resolution: 30\n",
+        "nonlinear.max_step, nonlinear.horizon, nonlinear.basin",
+    ),
+    (
+        "recovery jobs that need too much memory",
+        "nonlinear:\n  max_step: 1.0e-5\n  basin:\n    chunk_size: 100000\n    resolution: 101\n",
+        "nonlinear.max_step, nonlinear.basin.chunk_size",
+    ),
     ("unknown window", "area_map:\n  window: quadrant\n", "area_map.window"),
 ]
 
@@ -250,4 +265,64 @@ BAD_CLI = [
         "--out",
     ),
     ("output missing", "boundary --tau-b 0.2 --kpb 2 --kdb 1 --tau-e 0.1", "--out"),
+    (
+        "integration step far too small (23 GB)",
+        "simulate --tau-b 0.2 --kpb 2.13 --kdb 0.69 --max-step 1e-7",
+        "--max-step",
+    ),
+    (
+        "simulated time beyond the config range (29.8 GiB)",
+        "simulate --tau-b 0.2 --kpb 2.13 --kdb 0.69 --t-end 1e7",
+        "--t-end",
+    ),
+    (
+        "push of astronomical speed",
+        "simulate --tau-b 0.2 --kpb 2.13 --kdb 0.69 --omega0 1e300",
+        "--omega0",
+    ),
+    (
+        "final window longer than the run",
+        "simulate --tau-b 0.2 --kpb 2.13 --kdb 0.69 --window 20 --t-end 10",
+        "argument --t-end:",
+    ),
+    (
+        "decision margin beyond the fall angle",
+        "simulate --tau-b 0.2 --kpb 2.13 --kdb 0.69 --margin 1e300",
+        "argument --margin:",
+    ),
+    (
+        "simulation beyond the CPU limit",
+        "simulate --tau-b 0.2 --kpb 2.13 --kdb 0.69 --max-step 1e-5 --t-end 600 --max-cpu-hours 1",
+        "limits.max_cpu_hours",
+    ),
+    (
+        "output series beyond the memory limit",
+        "simulate --tau-b 0.2 --kpb 2.13 --kdb 0.69 --t-end 600 --dt-out 1e-5",
+        "limits.max_job_memory_mb",
+    ),
+    (
+        "recovery horizon beyond the config range",
+        "recovery --tau-b 0.2 --kpb 2.13 --kdb 0.69 --horizon 1e6",
+        "--horizon",
+    ),
+    (
+        "fall angle beyond the config range",
+        "recovery --tau-b 0.2 --kpb 2.13 --kdb 0.69 --theta-fall 10",
+        "--theta-fall",
+    ),
+    (
+        "bracket wider than the scan step",
+        "recovery --tau-b 0.2 --kpb 2.13 --kdb 0.69 --tol 10",
+        "argument --tol:",
+    ),
+    (
+        "recovery beyond the CPU limit",
+        "recovery --tau-b 0.2 --kpb 2.13 --kdb 0.69 --max-step 1e-5 --horizon 600 --max-cpu-hours 1",
+        "limits.max_cpu_hours",
+    ),
+    (
+        "gain factors searched up to 0",
+        "margins --tau-b 0.2 --kpb 2 --kdb 1 --tau-e 0.1 --kpe 1 --kde 1 --gain-max 0",
+        "argument --gain-max: must be > 0 (",
+    ),
 ]

@@ -268,7 +268,7 @@ properties:
         default: 100
   design:
     description: >
-      Exoskeleton design (issue 11): per (gains, tau_b, tau_e) of the area map,
+      Exoskeleton design: per (gains, tau_b, tau_e) of the area map,
       the first-quadrant gains of smallest spectral abscissa, its kind and
       certificate, and the tau_e, tau_b and gain margins there; computed by the
       area-map jobs from their margin maps (so editing a key here reruns them).
@@ -397,8 +397,11 @@ properties:
         description: >
           Largest integration step (s); the step used is the largest one <= this
           on which every delay (and the sway output step) is a whole number of
-          steps.
+          steps. At least 1e-5 s: the error of the fourth-order method (about
+          h^4) is far below double rounding there, and a 600 s horizon is
+          already 6e7 steps.
         $ref: "#/$defs/posnum"
+        minimum: 1.0e-5
         maximum: 0.05
         default: 0.005
       theta_fall:

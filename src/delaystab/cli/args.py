@@ -17,7 +17,7 @@ import numpy as np
 
 from ..geometry.axes import WINDOWS
 from ..spectrum.rightmost import METHODS
-from ..workflow.schema import default
+from ..workflow.schema import Range, default, schema_range
 
 __all__ = [
     "MAX_MODES",
@@ -34,6 +34,7 @@ __all__ = [
     "delay_or_zero",
     "emit",
     "finite",
+    "from_schema",
     "integer",
     "linspace",
     "output_file",
@@ -43,11 +44,11 @@ __all__ = [
 ]
 
 #: Largest Galerkin order accepted (the config's ``galerkin.modes`` maximum).
-MAX_MODES = 64
+MAX_MODES = int(schema_range("galerkin.modes").hi)
 
 #: Largest number of points on one gain axis of a chart (the config's
 #: ``charts.resolution`` maximum).
-MAX_AXIS = 2001
+MAX_AXIS = int(schema_range("charts.resolution").hi)
 
 
 class Parser(argparse.ArgumentParser):
@@ -81,10 +82,41 @@ def positive(text: str) -> float:
 
 
 #: Delays accepted, in s (the config schema's range).
-DELAYS = (1e-3, 2.0)
-#: Largest |activation gain| K̄ (1/rad, s/rad) and |exoskeleton gain| K (N m/rad,
-#: N m s/rad) accepted.
-MAX_REFLEX_GAIN, MAX_EXO_GAIN = 100.0, 1e9
+DELAYS = (schema_range("$defs.delay").lo, schema_range("$defs.delay").hi)
+#: Largest |activation gain| K̄ (1/rad, s/rad; the schema's) and |exoskeleton
+#: gain| K (N m/rad, N m s/rad; no config twin) accepted.
+MAX_REFLEX_GAIN, MAX_EXO_GAIN = schema_range("$defs.gains.items").hi, 1e9
+
+
+def from_schema(key: str, unit: str = "", *, twin: str | None = None):
+    """An argument type taking its range from the config schema's ``key``.
+
+    The option then refuses exactly what the config refuses at its twin key
+    (``twin``, default ``key``; named in the message). Integers for the schema
+    type ``integer``, finite numbers otherwise.
+    """
+    rng: Range = schema_range(key)
+    twin = twin or key
+
+    def parse(text: str) -> float | int:
+        if rng.integer:
+            try:
+                value: float | int = int(text)
+            except ValueError:
+                raise argparse.ArgumentTypeError(
+                    f"expected {rng.describe()}, got {text!r}"
+                ) from None
+        else:
+            value = finite(text)
+        if not rng.contains(value):
+            raise argparse.ArgumentTypeError(
+                f"must be {rng.describe(unit)} (the range of the config's {twin}), "
+                f"got {text!r}"
+            )
+        return value
+
+    parse.__name__ = f"schema_{key}"
+    return parse
 
 
 def delay(text: str) -> float:
@@ -318,3 +350,38 @@ def add_exo_delay(p: argparse.ArgumentParser) -> None:
         metavar="S",
         help=f"exoskeleton delay tau_e in s ({lo:g} to {hi:g})",
     )
+
+
+#: The options of the ``limits`` keys a command is held to, by key.
+LIMIT_OPTIONS = {
+    "max_cpu_hours": "--max-cpu-hours",
+    "max_job_memory_mb": "--max-job-memory-mb",
+}
+
+
+def add_limits(p: argparse.ArgumentParser) -> None:
+    """``--max-cpu-hours`` and ``--max-job-memory-mb``: the config's ``limits``."""
+    for key, unit, what in (
+        ("max_cpu_hours", "h", "largest estimated CPU time of the call in hours"),
+        ("max_job_memory_mb", "MB", "largest estimated memory of the call in MB"),
+    ):
+        d = default(f"limits.{key}")
+        p.add_argument(
+            LIMIT_OPTIONS[key],
+            type=from_schema(f"limits.{key}", unit),
+            default=d,
+            metavar=unit.upper(),
+            help=f"{what} (default {d:g}, the config's limits.{key}); the call is "
+            "estimated before it computes and refused beyond it",
+        )
+
+
+def check_limits(args: argparse.Namespace, cost, options: str) -> None:
+    """Refuse a call whose estimated ``cost`` is beyond ``--max-cpu-hours`` or
+    ``--max-job-memory-mb``, naming ``options`` (those that drive it)."""
+    from ..workflow.budget import check_command
+
+    limits = {key: getattr(args, key) for key in LIMIT_OPTIONS}
+    why = check_command(cost, limits, options, LIMIT_OPTIONS)
+    if why is not None:
+        raise UsageError(f"argument {why}")

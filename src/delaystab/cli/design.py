@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from ..workflow.schema import default
+from ..workflow.schema import default, schema_range
 from .args import (
     add_exo_delay,
     add_json,
@@ -13,8 +13,7 @@ from .args import (
     add_window,
     emit,
     finite,
-    integer,
-    positive,
+    from_schema,
 )
 
 __all__ = ["register"]
@@ -110,18 +109,19 @@ def register(sub) -> None:
     add_reflex(p)
     add_exo_delay(p)
     add_window(p)
-    for key, lo, hi, text in (
-        ("grid", 5, 1001, "points per axis of the starting margin map"),
-        ("starts", 1, 20, "local searches from this many local minima of the map"),
-        ("rounds", 1, 1000, "largest number of rounds of each local search"),
+    for key, text in (
+        ("grid", "points per axis of the starting margin map"),
+        ("starts", "local searches from this many local minima of the map"),
+        ("rounds", "largest number of rounds of each local search"),
     ):
         d = default(f"design.{key}")
+        r = schema_range(f"design.{key}")
         p.add_argument(
             f"--{key}",
-            type=integer(lo, hi),
+            type=from_schema(f"design.{key}"),
             default=d,
             metavar="N",
-            help=f"{text}, {lo}..{hi} (default {d})",
+            help=f"{text}, {int(r.lo)}..{int(r.hi)} (default {d})",
         )
     add_modes(p)
     add_json(p)
@@ -145,14 +145,14 @@ def register(sub) -> None:
     t, g = default("design.tau_max"), default("design.gain_max")
     p.add_argument(
         "--tau-max",
-        type=positive,
+        type=from_schema("design.tau_max", "s"),
         default=t,
         metavar="S",
         help=f"delays are searched over (0, S] (default {t:g} s)",
     )
     p.add_argument(
         "--gain-max",
-        type=positive,
+        type=from_schema("design.gain_max"),
         default=g,
         metavar="K",
         help=f"gain factors are searched over [0, K] (default {g:g})",

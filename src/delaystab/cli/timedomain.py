@@ -25,32 +25,47 @@ from ..timedomain.recovery import (
     classify,
 )
 from ..timedomain.simulate import Simulation, simulate
-from ..workflow.schema import default
+from ..workflow.budget import recovery_command_cost, simulate_command_cost
+from ..workflow.schema import default, nonlinear_relations, schema_range
 from .args import (
     MAX_EXO_GAIN,
     UsageError,
     add_json,
+    add_limits,
     add_reflex,
     bounded,
+    check_limits,
     delay,
     emit,
-    finite,
-    integer,
+    from_schema,
     output_file,
-    positive_in,
 )
 
 __all__ = ["register"]
 
-radians = positive_in("rad")
-seconds = positive_in("s")
+#: Largest |push| omega0 accepted, rad/s: it carries the body past the largest
+#: fall angle (1 rad) within 10 ms; nothing beyond it is a question of balance.
+MAX_PUSH = 100.0
+
+#: Option of each config key the commands share with the config.
+OPTIONS = {
+    "nonlinear.window": "--window",
+    "nonlinear.horizon": "--horizon",
+    "nonlinear.sway.t_end": "--t-end",
+    "nonlinear.decision_margin": "--margin",
+    "nonlinear.theta_fall": "--theta-fall",
+    "nonlinear.basin.tol": "--tol",
+    "nonlinear.basin.scan_points": "--scan-points",
+}
 
 
-def _margin(text: str) -> float:
-    value = finite(text)
-    if value < 0:
-        raise argparse.ArgumentTypeError(f"must be >= 0 rad, got {text!r}")
-    return value
+def _relations(args: argparse.Namespace, **keys: str) -> None:
+    """Refuse what the config refuses between these keys (``key=attribute``)."""
+    values = {
+        f"nonlinear.{k.replace('__', '.')}": getattr(args, a) for k, a in keys.items()
+    }
+    for key, allowed in nonlinear_relations(values, OPTIONS.__getitem__):
+        raise UsageError(f"argument {OPTIONS[key]}: got {values[key]:g}; {allowed}")
 
 
 def _model(args: argparse.Namespace) -> tuple[NonlinearModel, Gains]:
@@ -89,9 +104,13 @@ def _run(model, gains, theta0, omega0, crit: Criteria, step: float, dt_out):
             window=crit.window,
         )
     except ValueError as exc:
-        if "common step" in str(exc):
-            raise UsageError(f"--max-step {step:g}: {exc}") from None
+        _no_common_step(exc, step)
         raise
+
+
+def _no_common_step(exc: ValueError, step: float) -> None:
+    if "common step" in str(exc):
+        raise UsageError(f"argument --max-step: {step:g} s: {exc}") from None
 
 
 def verified_outcome(a: Simulation, b: Simulation, theta0, crit: Criteria):
@@ -127,17 +146,20 @@ def _simulate(args: argparse.Namespace) -> int:
     from ..study.sway import trajectory_dataset  # xarray: on first use
 
     model, gains = _model(args)
-    horizon_ok = args.window < args.t_end
-    crit = Criteria(
-        args.theta_fall,
-        args.t_end,
-        args.window if horizon_ok else 0.5 * args.t_end,
-        args.margin,
-    )
+    _relations(args, window="window", sway__t_end="t_end")
+    _relations(args, decision_margin="margin", theta_fall="theta_fall")
+    try:
+        _, cost = simulate_command_cost(model, args.max_step, args.t_end, args.dt_out)
+    except ValueError as exc:
+        _no_common_step(exc, args.max_step)
+        raise
+    check_limits(args, cost, "--t-end/--max-step/--dt-out")
+    crit = Criteria(args.theta_fall, args.t_end, args.window, args.margin)
     a = _run(model, gains, args.theta0, args.omega0, crit, args.max_step, args.dt_out)
     b = _run(model, gains, args.theta0, args.omega0, crit, a.step / 2, args.dt_out)
+    _finite_summaries(a, b)
     codes, err = verified_outcome(a, b, args.theta0, crit)
-    outcome = OUTCOMES[int(codes)] if horizon_ok else "undecided"
+    outcome = OUTCOMES[int(codes)]
     if args.out:
         write_netcdf(
             trajectory_dataset(
@@ -162,11 +184,10 @@ def _simulate(args: argparse.Namespace) -> int:
     }
     if args.out:
         payload["out"] = str(args.out)
-    why = "" if horizon_ok else f" (--t-end must exceed --window {args.window:g} s)"
     fall = payload["fall_time_s"]
     final = payload["final_amplitude_rad"]
     text = (
-        f"{payload['model']} model, step {a.step:g} s: {outcome}{why}; largest "
+        f"{payload['model']} model, step {a.step:g} s: {outcome}; largest "
         f"|theta| {float(a.max_abs_theta):.4g} rad (peaks after t = 0 up to "
         f"{float(a.peak):.4g} rad); "
         + (
@@ -180,6 +201,18 @@ def _simulate(args: argparse.Namespace) -> int:
     return 0
 
 
+def _finite_summaries(*runs: Simulation) -> None:
+    """Refuse to report a run whose summaries overflowed (no verdict with NaN)."""
+    for sim in runs:
+        for name in ("max_abs_theta", "peak"):
+            if not np.all(np.isfinite(getattr(sim, name))):
+                raise UsageError(
+                    "the integration overflowed (non-finite lean): no outcome is "
+                    "given; use a smaller --omega0 or --theta0, or a smaller "
+                    "--max-step"
+                )
+
+
 def _linear_verdict(model: NonlinearModel, gains: Gains) -> tuple[float, bool | None]:
     dde = model.linearized(gains)
     r = rightmost(dde)
@@ -190,10 +223,28 @@ def _linear_verdict(model: NonlinearModel, gains: Gains) -> tuple[float, bool | 
 
 def _recovery(args: argparse.Namespace) -> int:
     model, gains = _model(args)
-    if not args.window < args.horizon:
-        raise UsageError(
-            f"--window ({args.window:g} s) must be < --horizon ({args.horizon:g} s)"
+    _relations(args, window="window", horizon="horizon")
+    _relations(args, decision_margin="margin", theta_fall="theta_fall")
+    _relations(
+        args,
+        basin__tol="tol",
+        theta_fall="theta_fall",
+        basin__scan_points="scan_points",
+    )
+    try:
+        cost = recovery_command_cost(
+            model,
+            args.max_step,
+            args.horizon,
+            theta_fall=args.theta_fall,
+            scan_points=args.scan_points,
+            tol=args.tol,
+            refine=args.refine,
         )
+    except ValueError as exc:
+        _no_common_step(exc, args.max_step)
+        raise
+    check_limits(args, cost, "--horizon/--max-step/--tol/--refine")
     crit = Criteria(args.theta_fall, args.horizon, args.window, args.margin)
     kw = {
         "scan_points": args.scan_points,
@@ -201,7 +252,11 @@ def _recovery(args: argparse.Namespace) -> int:
         "refine": args.refine,
         "max_step": args.max_step,
     }
-    r = recovery_basin(model, gains, crit, **kw)
+    try:
+        r = recovery_basin(model, gains, crit, **kw)
+    except ValueError as exc:
+        _no_common_step(exc, args.max_step)
+        raise
     # with half the step: the basin stays within tol of its bracket (the lean one
     # tol below it recovers, one tol above does not), the fall angle's outcome holds
     tol = args.tol
@@ -279,7 +334,7 @@ def _add_model(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument(
         "--torque-limit",
-        type=positive_in("N m"),
+        type=from_schema("nonlinear.sway.torque_limit", "N m"),
         metavar="NM",
         help="exoskeleton torque limit in N m (> 0; default: none)",
     )
@@ -301,37 +356,26 @@ def _add_model(p: argparse.ArgumentParser) -> None:
         action="store_true",
         help="switch every nonlinearity off: exactly eq. 27",
     )
-    d = default("nonlinear.max_step")
+    for flag, key, unit, meta, text in (
+        ("--max-step", "max_step", "s", "S", "largest integration step in s"),
+        ("--theta-fall", "theta_fall", "rad", "RAD", "fall angle in rad"),
+        ("--window", "window", "s", "S", "final window of the sway amplitude in s"),
+        ("--margin", "decision_margin", "rad", "RAD", "decision margin in rad"),
+    ):
+        _schema_option(p, flag, f"nonlinear.{key}", unit, meta, text)
+    add_limits(p)
+
+
+def _schema_option(p, flag: str, key: str, unit: str, meta: str, text: str) -> None:
+    """An option whose default and range are those of the config's ``key``."""
+    d = default(key)
     p.add_argument(
-        "--max-step",
-        type=seconds,
+        flag,
+        type=from_schema(key, unit),
         default=d,
-        metavar="S",
-        help=f"largest integration step in s (default {d:g})",
-    )
-    d = default("nonlinear.theta_fall")
-    p.add_argument(
-        "--theta-fall",
-        type=radians,
-        default=d,
-        metavar="RAD",
-        help=f"fall angle in rad (default {d:g}, the range of eqs. 20)",
-    )
-    d = default("nonlinear.window")
-    p.add_argument(
-        "--window",
-        type=seconds,
-        default=d,
-        metavar="S",
-        help=f"final window of the sway amplitude in s (default {d:g})",
-    )
-    d = default("nonlinear.decision_margin")
-    p.add_argument(
-        "--margin",
-        type=_margin,
-        default=d,
-        metavar="RAD",
-        help=f"decision margin in rad (default {d:g})",
+        metavar=meta,
+        help=f"{text}, {schema_range(key).describe(unit)} (default {d:g}, the "
+        f"config's {key})",
     )
 
 
@@ -351,34 +395,25 @@ def _register_simulate(sub) -> None:
     )
     _add_model(p)
     d = default("nonlinear.sway")
+    lean = schema_range("nonlinear.theta_fall").hi
     p.add_argument(
         "--theta0",
-        type=finite,
+        type=bounded(lean),
         default=d["theta0"],
         metavar="RAD",
-        help=f"held lean in rad (default {d['theta0']:g})",
+        help=f"held lean in rad, within +-{lean:g} (the largest fall angle; default "
+        f"{d['theta0']:g})",
     )
     p.add_argument(
         "--omega0",
-        type=finite,
+        type=bounded(MAX_PUSH),
         default=0.0,
         metavar="RAD/S",
-        help="angular velocity at t = 0 in rad/s (a push; default 0)",
+        help=f"angular velocity at t = 0 in rad/s, within +-{MAX_PUSH:g} (a push; "
+        "default 0)",
     )
-    p.add_argument(
-        "--t-end",
-        type=seconds,
-        default=d["t_end"],
-        metavar="S",
-        help=f"simulated time in s (default {d['t_end']:g})",
-    )
-    p.add_argument(
-        "--dt-out",
-        type=seconds,
-        default=d["dt_out"],
-        metavar="S",
-        help=f"output step in s (default {d['dt_out']:g})",
-    )
+    _schema_option(p, "--t-end", "nonlinear.sway.t_end", "s", "S", "simulated time")
+    _schema_option(p, "--dt-out", "nonlinear.sway.dt_out", "s", "S", "output step")
     p.add_argument(
         "--out",
         type=output_file,
@@ -397,33 +432,14 @@ def _register_recovery(sub) -> None:
         "fall angle, then refinement of the first failure (docs/nonlinear.md).",
     )
     _add_model(p)
-    b = default("nonlinear.basin")
-    d = default("nonlinear.horizon")
-    p.add_argument(
-        "--horizon",
-        type=seconds,
-        default=d,
-        metavar="S",
-        help=f"simulated time T in s (default {d:g})",
+    _schema_option(
+        p, "--horizon", "nonlinear.horizon", "s", "S", "simulated time T in s"
     )
-    p.add_argument(
-        "--scan-points",
-        type=integer(1, 100),
-        default=b["scan_points"],
-        help=f"scan leans k theta_fall / n (default {b['scan_points']})",
-    )
-    p.add_argument(
-        "--tol",
-        type=radians,
-        default=b["tol"],
-        metavar="RAD",
-        help=f"width of the final bracket in rad (default {b['tol']:g})",
-    )
-    p.add_argument(
-        "--refine",
-        type=integer(1, 64),
-        default=b["refine"],
-        help=f"leans per bracket and round (default {b['refine']})",
-    )
+    for flag, key, unit, meta, text in (
+        ("--scan-points", "scan_points", "", "N", "scan leans k theta_fall / N"),
+        ("--tol", "tol", "rad", "RAD", "width of the final bracket in rad"),
+        ("--refine", "refine", "", "N", "leans per bracket and round"),
+    ):
+        _schema_option(p, flag, f"nonlinear.basin.{key}", unit, meta, text)
     add_json(p)
     p.set_defaults(func=_recovery)

@@ -24,7 +24,7 @@ from snakemake.utils import validate
 from ..timedomain.model import DORSI_FIT, PLANTAR_FIT
 from ..timedomain.steps import commensurate_step
 from .budget import check_budget
-from .schema import SCHEMA_PATH
+from .schema import SCHEMA_PATH, nonlinear_relations
 
 __all__ = [
     "ConfigError",
@@ -260,8 +260,8 @@ def check_config(config: Mapping[str, Any]) -> None:
             _known_one(f"charts.{fig}[{i}].gains", p["gains"], gains)
             _number(f"charts.{fig}[{i}].tau_b", p["tau_b"])
             _number(f"charts.{fig}[{i}].tau_e", p["tau_e"])
+    check_nonlinear(config)  # first: the budget needs the simulator's step grid
     check_budget(config, _fail)
-    check_nonlinear(config)
 
 
 def check_nonlinear(config: Mapping[str, Any]) -> None:
@@ -282,23 +282,17 @@ def check_nonlinear(config: Mapping[str, Any]) -> None:
             _number(f"nonlinear.basin.torque_limits[{i}]", lim)
     for key in ("tol", "reference_lean"):
         _number(f"nonlinear.basin.{key}", basin[key])
-    if not nl["window"] < nl["horizon"]:
-        _fail("nonlinear.window", nl["window"], f"must be < horizon ({nl['horizon']})")
-    if not nl["window"] < sway["t_end"]:
-        _fail(
-            "nonlinear.sway.t_end", sway["t_end"], f"must be > window ({nl['window']})"
-        )
-    if not nl["decision_margin"] < nl["theta_fall"]:
-        _fail(
-            "nonlinear.decision_margin", nl["decision_margin"], "must be < theta_fall"
-        )
-    top = nl["theta_fall"] / basin["scan_points"]
-    if not basin["tol"] < top:
-        _fail(
-            "nonlinear.basin.tol",
-            basin["tol"],
-            f"must be < theta_fall / scan_points ({top:g})",
-        )
+    keys = {
+        "nonlinear.window": nl["window"],
+        "nonlinear.horizon": nl["horizon"],
+        "nonlinear.sway.t_end": sway["t_end"],
+        "nonlinear.decision_margin": nl["decision_margin"],
+        "nonlinear.theta_fall": nl["theta_fall"],
+        "nonlinear.basin.tol": basin["tol"],
+        "nonlinear.basin.scan_points": basin["scan_points"],
+    }
+    for key, allowed in nonlinear_relations(keys):
+        _fail(key, keys[key], allowed)
     if not basin["reference_lean"] <= nl["theta_fall"]:
         _fail(
             "nonlinear.basin.reference_lean",

@@ -1,5 +1,6 @@
 """The simulate, recovery and bench-sim commands, run as a user would run them."""
 
+import dataclasses
 import json
 import math
 import subprocess
@@ -91,9 +92,11 @@ def test_simulate_outcomes_we_can_reason_about():
         ).stdout
     )
     assert p1["outcome"] == "falls" and p1["fall_time_s"] < 0.05
-    # too short to judge the last 2 s
-    short = json.loads(run("simulate", *P0, "--t-end", "1.5", "--json").stdout)
-    assert short["outcome"] == "undecided"
+    # too short to judge the last 2 s: refused as the config refuses it (it once
+    # exited 0, "undecided ... over the last 0.75 s")
+    short = run("simulate", *P0, "--t-end", "1.5", "--json")
+    assert short.returncode == 2 and short.stdout == ""
+    assert "argument --t-end: got 1.5; must be > --window (2)" in short.stderr
 
 
 def test_simulate_linear_flag_and_push():
@@ -161,6 +164,33 @@ def test_bad_input_exits_2_with_one_line_naming_the_option(args, option):
     assert out.returncode == 2
     lines = out.stderr.strip().splitlines()
     assert len(lines) == 1 and option in lines[0], out.stderr
+
+
+def test_simulate_out_without_an_exoskeleton_writes_no_stand_in_delay(tmp_path):
+    """``tau_e`` was -1.0 (a stand-in) when there is no exoskeleton."""
+    out = run("simulate", *P0, "--t-end", "3", "--out", str(tmp_path / "s.nc"))
+    assert out.returncode == 0, out.stderr
+    with xr.open_dataset(tmp_path / "s.nc") as ds:
+        assert math.isnan(ds.attrs["tau_e"]) and ds.attrs["exoskeleton"] == 0
+
+
+def test_no_outcome_is_printed_for_a_run_that_overflowed():
+    """A verdict with NaN inside: ``--omega0 1e300`` printed "falls; largest
+    |theta| nan rad" with exit 0. The option is bounded now; this is the guard
+    behind it, for any run whose summaries are not finite."""
+    from delaystab.cli.args import UsageError
+    from delaystab.cli.timedomain import _finite_summaries
+    from delaystab.timedomain.model import Gains, NonlinearModel
+    from delaystab.timedomain.simulate import simulate
+
+    model = NonlinearModel(0.2, None, "linear", "linear", False)
+    sim = simulate(
+        model, Gains(2.13, 0.69, 0.0, 0.0, math.inf), 0.05, t_end=1, max_step=0.005
+    )
+    _finite_summaries(sim)  # a finite run passes
+    bad = dataclasses.replace(sim, max_abs_theta=np.array(np.nan))
+    with pytest.raises(UsageError, match="overflowed"):
+        _finite_summaries(sim, bad)
 
 
 def test_bench_sim_prints_trajectories_per_second():
