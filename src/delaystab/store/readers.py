@@ -91,7 +91,15 @@ def find_combination(
     sha = {root / rel: digest for rel, digest in index[gains]}
     path, i = locate(list(sha), tau_b, tau_e, where=f"gains={gains!r}", folder=areas)
     # a content digest; indexes written by earlier builds hold the file bytes' digest
-    if sha[path] not in (content_sha256(path), file_sha256(path)):
+    try:
+        digest = content_sha256(path)  # reads every value: checks every checksum
+    except Exception as err:  # a Fletcher-32 mismatch, or any other damage
+        raise DamagedFileError(
+            f"{path}: damaged chunk file: HDF5 cannot read it "
+            f"({type(err).__name__}: {err}); delete it and run snakemake again to "
+            "rebuild it"
+        ) from None
+    if sha[path] not in (digest, file_sha256(path)):
         raise StaleResultError(
             f"{path} is not the file {areas} was made from (it changed or is "
             "missing since): run snakemake again to bring them together"
@@ -104,7 +112,7 @@ def locate(files, tau_b: float, tau_e: float, *, where: str = "", folder=None):
     for path in files:
         if not Path(path).exists():
             continue
-        why = problem(path)
+        why = problem(path, data=False)  # the values are checked when read
         if why is not None:
             raise DamagedFileError(
                 f"{path}: damaged chunk file: {why}; delete it and run snakemake "

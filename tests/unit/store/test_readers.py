@@ -156,3 +156,15 @@ def test_quarantine_sets_damaged_files_aside(results_copy):
     assert "HDF5 cannot read it" in moved[0][1]
     assert good.exists() and not bad.exists()
     assert problem(good) is None
+
+
+def test_a_changed_value_is_refused_by_the_readers(results_copy):
+    """Changed bytes in the stored margin map: the Fletcher-32 sum catches them
+    when the reader checks the file against its index."""
+    from ...tools.damage import flip_data_byte
+
+    path, _ = find_combination(results_copy, "P0", 0.2, 0.1)
+    open_margin_map(results_copy, "P0", 0.2, 0.1)
+    flip_data_byte(path, "spectral_abscissa", at=11)
+    with pytest.raises(DamagedFileError, match="damaged chunk file"):
+        open_margin_map(results_copy, "P0", 0.2, 0.1)
