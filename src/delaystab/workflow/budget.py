@@ -37,6 +37,7 @@ __all__ = [
     "estimate",
     "nonlinear_estimate",
     "recovery_command_cost",
+    "recovery_job_cost",
     "simulate_command_cost",
     "simulation_cost",
 ]
@@ -267,6 +268,31 @@ def _rounds(theta_fall: float, scan_points: int, tol: float, refine: int) -> int
     return max(0, math.ceil(math.log(max(width / tol, 1.0)) / math.log(refine + 1)))
 
 
+def recovery_job_cost(model, nonlinear: Mapping[str, Any], size: int) -> RunCost:
+    """One recovery-map job of ``size`` points (the ``nonlinear`` config section).
+
+    The scan of ``scan_points + 3`` leans per point (with the limit-cycle tail),
+    at most :func:`_rounds` refinement rounds of ``refine`` leans per point, and
+    the half-step check of two leans at ``step_check_points`` points; memory: the
+    scan's ring buffer and tail (without :data:`BASE_MB`).
+    """
+    b = nonlinear["basin"]
+    step, horizon = float(nonlinear["max_step"]), float(nonlinear["horizon"])
+    rounds = _rounds(nonlinear["theta_fall"], b["scan_points"], b["tol"], b["refine"])
+    leans = size * (int(b["scan_points"]) + 3)
+    scan = simulation_cost(model, step, horizon, leans, CYCLE_SAMPLE)
+    total = scan
+    one = simulation_cost(model, step, horizon, size * int(b["refine"]))
+    for _ in range(rounds):
+        total = total + one
+    checked = min(int(b["step_check_points"]), size)
+    if checked:
+        h = step_grid(model, step, CYCLE_SAMPLE).coarse
+        total = total + simulation_cost(model, h / 2, horizon, 2 * checked)
+    tail = (min(horizon / 3, 10.0) / CYCLE_SAMPLE + 1) * 8 * leans
+    return RunCost(total.steps, total.cpu_hours, scan.memory_mb + tail / 1e6)
+
+
 def nonlinear_estimate(config: Mapping[str, Any]) -> tuple[float, float]:
     """(CPU hours, memory of the largest job in MB) of the nonlinear jobs.
 
@@ -283,32 +309,22 @@ def nonlinear_estimate(config: Mapping[str, Any]) -> tuple[float, float]:
     if not nl["enabled"]:
         return 0.0, 0.0
     b, s = nl["basin"], nl["sway"]
-    step, horizon = float(nl["max_step"]), float(nl["horizon"])
-    rounds = _rounds(nl["theta_fall"], b["scan_points"], b["tol"], b["refine"])
+    step = float(nl["max_step"])
     points = len(b["torque_limits"]) * int(b["resolution"]) ** 2
     chunk = min(int(b["chunk_size"]), points)
     full, last = divmod(points, chunk)
-    tail = (min(horizon / 3, 10.0) / CYCLE_SAMPLE + 1) * 8
     seconds, memory = 0.0, 0.0
     for p in config["charts"]["fig5"]:
         model = NonlinearModel(p["tau_b"], p["tau_e"])
-        h = step_grid(model, step).coarse
         for size, jobs in ((chunk, full), (last, 1 if last else 0)):
-            if not jobs:
-                continue
-            leans = size * (int(b["scan_points"]) + 3)
-            scan = simulation_cost(model, step, horizon, leans, CYCLE_SAMPLE)
-            one = simulation_cost(model, step, horizon, size * int(b["refine"]))
-            work = scan.cpu_hours + rounds * one.cpu_hours
-            checked = min(int(b["step_check_points"]), size)
-            if checked:
-                work += simulation_cost(model, h / 2, horizon, 2 * checked).cpu_hours
-            seconds += jobs * work * 3600
-            memory = max(memory, scan.memory_mb + leans * tail / 1e6)
+            if jobs:
+                job = recovery_job_cost(model, nl, size)
+                seconds += jobs * job.cpu_hours * 3600
+                memory = max(memory, job.memory_mb)
     t_end, dt_out = float(s["t_end"]), float(s["dt_out"])
     outputs = math.floor(t_end / dt_out + 1e-9) + 1
     for fig in ("fig4", "fig5"):
-        job = 0.0
+        sway_mb = 0.0
         for p in config["charts"][fig]:
             for model in (
                 NonlinearModel(p["tau_b"]),
@@ -316,8 +332,8 @@ def nonlinear_estimate(config: Mapping[str, Any]) -> tuple[float, float]:
             ):
                 c = simulation_cost(model, step, t_end, 1, dt_out)
                 seconds += 2 * c.cpu_hours * 3600  # nonlinear and linearized
-                job += 2 * (c.memory_mb + outputs * 96 / 1e6)
-        memory = max(memory, job)
+                sway_mb += 2 * (c.memory_mb + outputs * 96 / 1e6)
+        memory = max(memory, sway_mb)
     return seconds / 3600.0, BASE_MB + memory
 
 

@@ -133,3 +133,63 @@ def test_check_command_names_the_options_the_limit_and_how_to_raise_it():
     assert "raise it with --a" in why
     why = check_command(RunCost(10, 0.5, 500.0), limits, "--x", raise_with)
     assert "limits.max_job_memory_mb = 100" in why and "--b" in why
+
+
+def test_a_recovery_job_takes_at_most_the_estimated_steps(count_steps):
+    """A real recovery-map job (the study function a workflow job runs): the scan
+    and the half-step check are counted exactly, the refinement rounds are an
+    upper bound (a bracket may close early or never open)."""
+    from delaystab.model.models import BodyConstants
+    from delaystab.study.recovery import BasinSettings, ModelOptions, recovery_chunk
+    from delaystab.workflow.budget import recovery_job_cost
+
+    nonlinear = {
+        "max_step": 0.005,
+        "horizon": 4.0,
+        "theta_fall": 0.14,
+        "basin": {"scan_points": 2, "tol": 0.01, "refine": 1, "step_check_points": 1},
+    }
+    # no reflex, a limited exoskeleton: one of the four points recovers up to
+    # 0.05 rad, a bracket the rounds refine and the half-step check rechecks
+    recovery_chunk(
+        "P",
+        (0.0, 0.0),
+        0.2,
+        0.1,
+        chunk=0,
+        start=0,
+        stop=4,
+        resolution=2,
+        torque_limits=(30.0,),
+        constants=BodyConstants(),
+        options=ModelOptions("linear", "linear"),
+        criteria=Criteria(0.14, 4.0, 2.0, 1e-6),
+        settings=BasinSettings(
+            scan_points=2,
+            tol=0.01,
+            refine=1,
+            reference_lean=0.05,
+            max_step=0.005,
+            step_check_points=1,
+        ),
+        modes=14,
+    )
+    model = NonlinearModel(0.2, 0.1, "linear", "linear", False)
+    est = recovery_job_cost(model, nonlinear, 4)
+    scan = simulation_cost(model, 0.005, 4.0, 4 * 5, 0.01)
+    one = simulation_cost(model, 0.005, 4.0, 4)
+    check = simulation_cost(model, scan_step(model) / 2, 4.0, 2)
+    # 3 rounds at most: brackets of 0.07 rad halved to 0.01 rad
+    assert est.steps == scan.steps + 3 * one.steps + check.steps
+    assert scan.steps < count_steps[0] <= est.steps  # some brackets refined
+    # what the job took after the scan: whole rounds and at most one check
+    rest = count_steps[0] - scan.steps
+    assert any(
+        rest == r * one.steps + c * check.steps for r in range(4) for c in (0, 1)
+    ), rest
+
+
+def scan_step(model) -> float:
+    from delaystab.timedomain.steps import step_grid
+
+    return step_grid(model, 0.005, 0.01).coarse
