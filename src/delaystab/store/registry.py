@@ -303,6 +303,11 @@ VARIABLES = MappingProxyType(
             "exoskeleton torque limit (inf: none)", "N m", "torque limit", "N·m"
         ),
         "step": Variable("integration step", "s"),
+        "point": Variable(
+            "flat index of the gain point in its recovery map (torque limit, K_pe, "
+            "K_de)",
+            "1",
+        ),
         "Kpe_grid": Variable(
             "exoskeleton proportional gain K_pe of the grid",
             "N m rad-1",
