@@ -341,14 +341,17 @@ def add_reflex(p: argparse.ArgumentParser, *, defaults=None) -> None:
     )
 
 
-def add_exo_delay(p: argparse.ArgumentParser) -> None:
+def add_exo_delay(p: argparse.ArgumentParser, *, required: bool = True) -> None:
+    """``--tau-e``; ``required=False`` where a model file's ``plane.tau`` may give
+    it (the command then checks it on the scalar path)."""
     lo, hi = DELAYS
+    extra = "" if required else "; a --model-file's plane.tau without it"
     p.add_argument(
         "--tau-e",
         type=delay,
-        required=True,
+        required=required,
         metavar="S",
-        help=f"exoskeleton delay tau_e in s ({lo:g} to {hi:g})",
+        help=f"exoskeleton delay tau_e in s ({lo:g} to {hi:g}{extra})",
     )
 
 

@@ -68,6 +68,25 @@ def require_reflex(args: argparse.Namespace, *, required: bool = True) -> None:
         raise UsageError(f"the following arguments are required: {', '.join(missing)}")
 
 
+def require_plane_delay(args: argparse.Namespace) -> None:
+    """On the scalar path ``--tau-e`` must be given (argparse's message)."""
+    if args.tau_e is None:
+        raise UsageError("the following arguments are required: --tau-e")
+
+
+def plane_delay(args: argparse.Namespace) -> float:
+    """The plane delay of a chosen model: ``--tau-e``, else the model file's
+    ``plane.tau``."""
+    if args.tau_e is not None:
+        return float(args.tau_e)
+    if args.model_file is not None:
+        plane = read_model_file(args.model_file).system.plane
+        if plane is not None:
+            return float(plane.tau)
+        raise UsageError("--tau-e: the model file has no plane")
+    raise UsageError("--tau-e: the gain plane needs its delay")
+
+
 def add_model_options(p: argparse.ArgumentParser) -> None:
     """``--model NAME``, repeatable ``--param NAME=VALUE``, ``--model-file``."""
     g = p.add_mutually_exclusive_group()

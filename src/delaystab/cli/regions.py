@@ -26,7 +26,9 @@ from .models import (
     add_model_options,
     model_chosen,
     model_description,
+    plane_delay,
     region_model,
+    require_plane_delay,
     require_reflex,
 )
 
@@ -41,6 +43,7 @@ def _area(args: argparse.Namespace) -> int:
         r = region_model(args)
     else:
         require_reflex(args)
+        require_plane_delay(args)
         check_delay_ratio(args.tau_b, args.tau_e)
         r = exoskeleton_region(
             args.kpb,
@@ -119,9 +122,10 @@ def _boundary(args: argparse.Namespace) -> int:
 
     if model_chosen(args):
         r = region_model(args)
-        ds = region_dataset(r, **model_description(args), tau_e=float(args.tau_e))
+        ds = region_dataset(r, **model_description(args), tau_e=plane_delay(args))
     else:
         require_reflex(args)
+        require_plane_delay(args)
         check_delay_ratio(args.tau_b, args.tau_e)
         r = exoskeleton_region(
             args.kpb, args.kdb, args.tau_b, args.tau_e, window=args.window
@@ -163,7 +167,7 @@ def register(sub) -> None:
     )
     add_reflex(p, defaults=(None, None, None))
     add_model_options(p)
-    add_exo_delay(p)
+    add_exo_delay(p, required=False)
     add_window(p)
     p.add_argument(
         "--rtol",
@@ -226,7 +230,7 @@ def register(sub) -> None:
     )
     add_reflex(p, defaults=(None, None, None))
     add_model_options(p)
-    add_exo_delay(p)
+    add_exo_delay(p, required=False)
     add_window(p)
     p.add_argument(
         "--out", type=output_file, required=True, metavar="FILE.nc", help="output file"

@@ -35,6 +35,7 @@ from .models import (
     chart_model,
     convergence_model,
     model_chosen,
+    require_plane_delay,
     require_reflex,
     rightmost_model,
 )
@@ -133,6 +134,7 @@ def _chart(args: argparse.Namespace) -> int:
     if model_chosen(args):
         return chart_model(args, emit, write_fields)
     require_reflex(args)
+    require_plane_delay(args)
     # plain fields written by h5netcdf: the command imports no xarray or pandas
     fields = exoskeleton_chart_fields(
         args.kpb,
@@ -230,7 +232,7 @@ def register(sub) -> None:
     )
     add_reflex(p, defaults=(None, None, None))
     add_model_options(p)
-    add_exo_delay(p)
+    add_exo_delay(p, required=False)
     for name, help_ in (
         ("--kpe", "K_pe axis in N m/rad"),
         ("--kde", "K_de axis in N m s/rad"),

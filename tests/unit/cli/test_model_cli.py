@@ -192,3 +192,25 @@ def test_model_options_without_a_model_are_refused(capsys):
         "--param", "tau_a=0.1",
     )  # fmt: skip
     assert "need --model" in fail(capsys, "convergence", "--tau-e", "0.1")
+
+
+def test_area_of_a_model_file_takes_its_plane_delay(capsys, tmp_path):
+    # the shipped example: eq. 27 at P0, tau_b = 0.2 s, plane.tau = 0.1 s with the
+    # plane input b = 1/J to double precision: the scalar path's area
+    from pathlib import Path
+
+    example = Path(__file__).parents[3] / "config" / "models" / "eq27.yaml"
+    scalar = run(capsys, "area", "--tau-b", "0.2", "--kpb", "2.13", "--kdb", "0.69",
+                 "--tau-e", "0.1")  # fmt: skip
+    vector = run(capsys, "area", "--model-file", str(example))
+    assert vector["area"] == pytest.approx(scalar["area"], rel=1e-9)
+    again = run(capsys, "area", "--model-file", str(example), "--tau-e", "0.1")
+    assert again["area"] == vector["area"]
+
+
+@pytest.mark.parametrize("command", ["area", "chart"])
+def test_the_scalar_path_still_needs_tau_e(capsys, command):
+    extra = ("--kpe", "0:10:3", "--kde", "0:10:3", "--out", "x.nc")
+    args = ("--tau-b", "0.2", "--kpb", "2.13", "--kdb", "0.69")
+    err = fail(capsys, command, *args, *(extra if command == "chart" else ()))
+    assert "required: --tau-e" in err
