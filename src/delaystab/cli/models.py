@@ -232,37 +232,56 @@ def bench_models(args: argparse.Namespace, emit) -> int:
     from ..spectrum.systemcheck import bench_model
 
     rows = [
-        bench_model(name, points=args.points, nodes=args.modes, repeat=args.repeat)
+        bench_model(name, points=args.points, nodes=args.modes, repeat=args.repeat,
+                    chart_side=args.chart_side)
         for name in sorted(MODELS)
-    ]
-    lines = [
-        f"{r['model']:>16}: {r['points_per_second']:9.0f} points/s "
-        f"({r['points_per_cpu_second']:.0f} per CPU second; {r['states']} states, "
-        f"N = {r['nodes']}, {r['points']} points, {r['seconds']:.3f} s)"
-        for r in rows
-    ]
+    ]  # fmt: skip
+    lines = []
+    for r in rows:
+        lines += [
+            f"{r['model']:>16}: {r['points_per_second']:9.0f} points/s "
+            f"({r['points_per_cpu_second']:.0f} per CPU second; {r['states']} "
+            f"states, N = {r['nodes']}, {r['points']} points, {r['seconds']:.3f} s; "
+            "reference)",
+            f"{'':>16}  {r['fast_points_per_second']:9.0f} points/s "
+            f"({r['fast_points_per_cpu_second']:.0f} per CPU second; certified "
+            f"tracking, {100 * r['fast_certified']:.1f} % certified)",
+            f"{'':>16}  chart of {r['chart_points']} points: "
+            f"{r['chart_cpu_seconds']:.2f} CPU s ({r['chart_seconds']:.2f} s wall, "
+            f"{100 * r['chart_certified']:.1f} % certified)",
+        ]
     emit(args, rows, "\n".join(lines))
     return 0
 
 
 def chart_model(args: argparse.Namespace, emit, write_fields) -> int:
     """``chart`` on a chosen model: rightmost root over its gain plane."""
-    from ..study.model_chart import model_chart_fields
+    from ..study.model_chart import CHART_METHODS, model_chart_fields
 
+    method = getattr(args, "method", "fast")
+    if method not in CHART_METHODS:
+        raise UsageError(
+            f"--method {method}: with --model/--model-file must be one of "
+            f"{', '.join(CHART_METHODS)}"
+        )
     system = model_system(args, plane=True)
     what = model_description(args)
     fields = model_chart_fields(
-        system, args.kpe, args.kde, nodes=args.modes, description=what
+        system, args.kpe, args.kde, nodes=args.modes, description=what, method=method
     )
     write_fields(fields, args.out)
     alpha = fields.data_vars["spectral_abscissa"][1]
+    certified = fields.data_vars["certified"][1].astype(bool)
     stable = float((alpha < 0).mean())
+    share = float(certified.mean())
     emit(
         args,
-        {"out": str(args.out), "points": int(alpha.size), "stable_fraction": stable},
-        f"wrote {args.out}: {alpha.size} points, {100 * stable:.1f} % stable "
-        "(rightmost roots, not verified by a count)",
-    )
+        {"out": str(args.out), "points": int(alpha.size), "stable_fraction": stable,
+         "certified_fraction": share},
+        f"wrote {args.out}: {alpha.size} points, {100 * stable:.1f} % with a "
+        f"negative rightmost root, {100 * share:.1f} % of all points certified "
+        "by a root count",
+    )  # fmt: skip
     return 0
 
 

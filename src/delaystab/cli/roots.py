@@ -226,7 +226,9 @@ def register(sub) -> None:
         description="Rightmost root over an inclusive linspace grid of "
         "exoskeleton gains, written as a NetCDF dataset. With --model or "
         "--model-file: of that model over its gain plane (--tau-e is the plane "
-        "delay; --modes the collocation intervals N).",
+        "delay; --modes the collocation intervals N; --method fast, the default, "
+        "tracks roots along K_pe and certifies each point by a root count, eig "
+        "collocates every point, the reference; reduced is refused).",
     )
     add_reflex(p, defaults=(None, None, None))
     add_model_options(p)
@@ -265,12 +267,20 @@ def register(sub) -> None:
     p = sub.add_parser(
         "bench-models",
         help="rightmost roots per second of each built-in model",
-        description="Rightmost roots (collocation, Newton on det Delta; no "
-        "root count) per second over a square grid of exoskeleton gains, for "
-        "each built-in model, on one core.",
+        description="Rightmost roots per second over a square grid of "
+        "exoskeleton gains, for each built-in model, on one core: the reference "
+        "(collocation, Newton on det Delta; no root count) and the certified "
+        "tracking that chart --model uses, and the time of an S x S chart.",
     )
     p.add_argument("--points", type=integer(1, 10**6), default=2500, metavar="P")
     p.add_argument("--repeat", type=integer(1, 100), default=3, metavar="R")
+    p.add_argument(
+        "--chart-side",
+        type=integer(2, 1001),
+        default=101,
+        metavar="S",
+        help="the timed chart (certified tracking) has S x S points",
+    )
     add_modes(p)
     add_json(p)
     p.set_defaults(func=_bench_models)

@@ -124,6 +124,12 @@ VARIABLES = MappingProxyType(
         "flagged": Variable(
             "rightmost Galerkin eigenvalue spurious (1) or not (0)", "1"
         ),
+        "certified": Variable(
+            "argument principle: the root count right of a line just left of the "
+            "rightmost root equals the roots found there, relative residual below "
+            "1e-8 (1), or no such certificate (0)",
+            "1",
+        ),
         # stable sets and their areas
         "area": Variable(
             "exact area of the stable set in the (Kpe, Kde) window",

@@ -14,12 +14,18 @@ from collections.abc import Mapping
 import numpy as np
 
 from ..model.system import DelaySystem
+from ..spectrum.planemap import margin_map
 from ..spectrum.system import DEFAULT_NODES, relative_residual, rightmost_system
 from ..store.netcdf import Fields
 from ..store.provenance import provenance_attrs
 from ..store.registry import attrs
 
-__all__ = ["model_chart_fields"]
+__all__ = ["CHART_METHODS", "model_chart_fields"]
+
+#: ``fast``: certified tracking (:func:`~delaystab.spectrum.planemap.margin_map`);
+#: ``eig``: the reference, collocation of every point
+#: (:func:`~delaystab.spectrum.system.rightmost_system`), no certificate.
+CHART_METHODS = ("fast", "eig")
 
 
 def model_chart_fields(
@@ -29,6 +35,7 @@ def model_chart_fields(
     *,
     nodes: int = DEFAULT_NODES,
     description: Mapping[str, object] | None = None,
+    method: str = "fast",
 ) -> Fields:
     """Rightmost root of ``system`` over the grid ``Kpe`` × ``Kde`` of plane gains.
 
@@ -42,18 +49,32 @@ def model_chart_fields(
         Collocation intervals N.
     description : mapping, optional
         Extra dataset attributes (the model and its parameters).
+    method : {"fast", "eig"}
+        ``fast``: rows tracked from their neighbours and each point certified by
+        an argument-principle count (``certified`` 1), the reference where a
+        certificate fails; ``eig``: the reference at every point (``certified``
+        0 everywhere: no count is made).
     """
+    if method not in CHART_METHODS:
+        raise ValueError(f"method: got {method!r}; must be one of {CHART_METHODS}")
     if system.plane is None:
         raise ValueError("plane: the model has no gain plane to chart")
     if system.shape != ():
         raise ValueError(f"system: one system, got batch shape {system.shape}")
     kpe = np.asarray(Kpe, float)
     kde = np.asarray(Kde, float)
-    P, D = np.meshgrid(kpe, kde, indexing="ij")
-    batch = system.with_gains(P, D)
-    res = rightmost_system(batch, nodes)
-    rel = relative_residual(batch, np.nan_to_num(res.root))
-    rel = np.where(np.isfinite(res.root), rel, np.nan)
+    if method == "fast":
+        fast = margin_map(system, kpe, kde, nodes)
+        res, rel, certified = fast.result, fast.relative_residual, fast.verified
+        how = "certified tracking: Newton on det along Kpe + argument-principle count"
+    else:
+        P, D = np.meshgrid(kpe, kde, indexing="ij")
+        batch = system.with_gains(P, D)
+        res = rightmost_system(batch, nodes)
+        rel = relative_residual(batch, np.nan_to_num(res.root))
+        rel = np.where(np.isfinite(res.root), rel, np.nan)
+        certified = np.zeros(res.root.shape, bool)
+        how = "chebyshev collocation + Newton on det"
     dims = ("Kpe", "Kde")
     return Fields(
         {
@@ -65,6 +86,7 @@ def model_chart_fields(
             "frequency": (dims, res.frequency, attrs("frequency")),
             "relative_residual": (dims, rel, attrs("relative_residual")),
             "flagged": (dims, res.flagged.astype(np.int8), attrs("flagged")),
+            "certified": (dims, certified.astype(np.int8), attrs("certified")),
         },
         {"Kpe": ("Kpe", kpe, attrs("Kpe")), "Kde": ("Kde", kde, attrs("Kde"))},
         {
@@ -73,7 +95,7 @@ def model_chart_fields(
             "states": system.n,
             "plane_tau": system.plane.tau,
             "Conventions": "CF-1.10",
-            "rightmost_method": "chebyshev collocation + Newton on det",
+            "rightmost_method": how,
             **provenance_attrs(modes=nodes, what="model_chart"),
         },
     )

@@ -192,3 +192,37 @@ def test_model_options_without_a_model_are_refused(capsys):
         "--param", "tau_a=0.1",
     )  # fmt: skip
     assert "need --model" in fail(capsys, "convergence", "--tau-e", "0.1")
+
+
+def test_chart_of_a_model_fast_equals_the_reference_and_is_certified(tmp_path, capsys):
+    import xarray as xr
+
+    grid = ("--model", "double-pendulum", "--tau-e", "0.1", "--kpe", "0:1000:12",
+            "--kde", "0:300:9")  # fmt: skip
+    fast, ref = tmp_path / "f.nc", tmp_path / "r.nc"
+    out = run(capsys, "chart", *grid, "--out", str(fast))
+    assert out["certified_fraction"] == 1.0
+    out = run(capsys, "chart", *grid, "--method", "eig", "--out", str(ref))
+    assert out["certified_fraction"] == 0.0
+    with xr.open_dataset(fast) as f, xr.open_dataset(ref) as r:
+        alpha = r["spectral_abscissa"].values
+        assert (alpha < 0).any() and (alpha > 0).any()
+        np.testing.assert_allclose(f["spectral_abscissa"].values, alpha, atol=1e-8)
+        np.testing.assert_array_equal(f["flagged"].values, r["flagged"].values)
+        assert f["certified"].attrs["units"] == "1"
+        assert "tracking" in f.attrs["rightmost_method"]
+
+
+def test_chart_of_a_model_refuses_the_reduced_method(tmp_path, capsys):
+    err = fail(capsys, "chart", "--model", "paper", "--tau-e", "0.1", "--kpe",
+               "0:10:3", "--kde", "0:10:3", "--method", "reduced", "--out",
+               str(tmp_path / "c.nc"))  # fmt: skip
+    assert "--method reduced" in err and "fast, eig" in err
+
+
+def test_bench_models_times_the_fast_path_and_the_chart(capsys):
+    rows = run(capsys, "bench-models", "--points", "9", "--repeat", "1",
+               "--chart-side", "4")  # fmt: skip
+    for r in rows:
+        assert r["chart_points"] == 16 and r["chart_cpu_seconds"] > 0
+        assert r["fast_points_per_cpu_second"] > 0 and r["fast_certified"] == 1.0
