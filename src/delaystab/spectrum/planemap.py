@@ -47,7 +47,7 @@ from scipy.linalg import matrix_balance
 
 from ..model.system import DelaySystem
 from .roots import RightmostResult
-from .system import DEFAULT_NODES, polish, relative_residual, rightmost_system
+from .system import DEFAULT_NODES, relative_residual, rightmost_system
 
 __all__ = ["MarginMap", "margin_map", "plane_root_bound"]
 
@@ -159,6 +159,45 @@ class _Contours:
         self.g2 = np.ravel(g2)
         self.spacing = spacing
         self.cache: dict[int, _Level | None] = {}
+        # every usable level padded to one width: lam, R, q1, q2, e (nodes) and
+        # far, dR (intervals); padding repeats the last node (increment 0)
+        self.row: dict[int, int] = {}
+        self.table: tuple[np.ndarray, ...] = ()
+
+    def _tabulate(self, new: list[tuple[int, _Level]]) -> None:
+        levels = [x for _, x in new]
+        width = max(len(x.lam) for x in levels)
+        if self.table:
+            width = max(width, self.table[0].shape[1])
+
+        def pad(v: np.ndarray, w: int, fill) -> np.ndarray:
+            return np.concatenate([v, np.full(w - len(v), fill, dtype=v.dtype)])
+
+        def nodes(v: np.ndarray) -> np.ndarray:
+            return pad(v, width, v[-1])
+
+        def fresh(x: _Level) -> list[np.ndarray]:
+            pts = [nodes(getattr(x, k)) for k in ("lam", "R", "q1", "q2", "e")]
+            return [*pts, pad(x.far, width - 1, False), pad(x.dR, width - 1, 0.0)]
+
+        rows = [fresh(x) for x in levels]
+        block = [np.array(col) for col in zip(*rows, strict=True)]
+        if self.table:
+            old = []
+            for k, t in enumerate(self.table):
+                extra = width - (t.shape[1] + (1 if k >= 5 else 0))
+                if k < 5:
+                    t = np.concatenate([t, np.repeat(t[:, -1:], extra, axis=1)], 1)
+                else:
+                    t = np.concatenate(
+                        [t, np.full((len(t), extra), t.dtype.type(0))], 1
+                    )
+                old.append(t)
+            block = [np.concatenate([a, b]) for a, b in zip(old, block, strict=True)]
+        start = len(self.row)
+        for k, (j, _) in enumerate(new):
+            self.row[j] = start + k
+        self.table = tuple(block)
 
     def _edge(self, a: complex, b: complex) -> np.ndarray:
         n = max(int(np.ceil(abs(b - a) / self.spacing)), 8)
@@ -196,6 +235,7 @@ class _Contours:
             R, q1, q2 = self.system.plane_functions(pad)
             e = np.exp(-pad * self.system.plane.tau)
         row = 0
+        new = []
         for j, lam in zip(todo, paths, strict=True):
             if lam is None:
                 self.cache[j] = None
@@ -204,7 +244,10 @@ class _Contours:
             self.cache[j] = self._compress(
                 lam, R[row, :m], q1[row, :m], q2[row, :m], e[row, :m]
             )
+            new.append((j, self.cache[j]))
             row += 1
+        if new:
+            self._tabulate(new)
 
     def _compress(self, lam, R, q1, q2, e) -> _Level:
         bound = (self.g1max * np.abs(q1) + self.g2max * np.abs(q2)) * np.abs(e)
@@ -236,22 +279,8 @@ class _Contours:
         if not usable.any():
             return out
         pts = np.flatnonzero(usable)
-        uniq, inv = np.unique(levels[pts], return_inverse=True)
-        lv = [self.cache[int(j)] for j in uniq]
-        width = max(len(x.lam) for x in lv)
-
-        def stack(name: str, intervals: bool = False) -> np.ndarray:
-            w = width - 1 if intervals else width
-            rows = []
-            for x in lv:
-                v = getattr(x, name)
-                fill = False if name == "far" else (0.0 if intervals else v[-1])
-                rows.append(np.concatenate([v, np.full(w - len(v), fill)]))
-            return np.array(rows)
-
-        lam, R, q1, q2, e = (stack(k)[inv] for k in ("lam", "R", "q1", "q2", "e"))
-        far = stack("far", True)[inv]
-        dR = stack("dR", True)[inv]
+        rows = np.array([self.row[int(j)] for j in levels[pts]])
+        lam, R, q1, q2, e, far, dR = (t[rows] for t in self.table)
         a1, a2 = g1[pts, None], g2[pts, None]
         f = R + (a1 * q1 + a2 * q2) * e
         with np.errstate(all="ignore"):
@@ -293,6 +322,59 @@ class _Contours:
         ok = ~failed & (np.abs(n - np.round(n)) < 0.1)
         out[pts] = np.where(ok, np.round(n).astype(int), -1)
         return out
+
+
+def _newton(
+    system: DelaySystem,
+    g1: np.ndarray,
+    g2: np.ndarray,
+    starts: np.ndarray,
+    *,
+    maxiter: int = 60,
+    tol: float = 1e-13,
+) -> np.ndarray:
+    """Newton on det Δ at gains ``(g1_p, g2_p)`` from ``starts`` (P, c).
+
+    The step and stopping rule of :func:`~delaystab.spectrum.system.polish`,
+    :math:`\\delta = -1/\\operatorname{tr}(\\Delta^{-1}\\Delta')`, stop at
+    :math:`|\\delta| \\le \\mathrm{tol}(1 + |\\lambda|)`, but each iteration works
+    only on the starts not yet converged. Returns the roots with Im ≥ 0, NaN where
+    a start did not converge.
+    """
+    P, c = starts.shape
+    lam = np.array(starts, dtype=complex).ravel()
+    owner = np.repeat(np.arange(P), c)
+    active = np.flatnonzero(np.isfinite(lam))
+    conv = np.zeros(lam.size, bool)
+    for _ in range(maxiter):
+        if active.size == 0:
+            break
+        part = system.with_gains(g1[owner[active]], g2[owner[active]])
+        x = lam[active]
+        M = part.matrix(x)
+        dM = part.matrix_derivative(x)
+        with np.errstate(all="ignore"):
+            sing = None
+            try:
+                tr = np.trace(np.linalg.solve(M, dM), axis1=-2, axis2=-1)
+            except np.linalg.LinAlgError:
+                sing = np.linalg.det(M) == 0  # exactly at a root: step 0
+                tr = np.full(x.shape, np.inf + 0j)
+                tr[~sing] = np.trace(
+                    np.linalg.solve(M[~sing], dM[~sing]), axis1=-2, axis2=-1
+                )
+            step = -1.0 / tr
+        fin = np.isfinite(step)
+        step = np.where(fin, step, 0.0)
+        x = x + step
+        lam[active] = x
+        done = fin & (np.abs(step) <= tol * (1 + np.abs(x)))
+        if sing is not None:
+            done |= sing
+        conv[active[done]] = True
+        active = active[fin & ~done]
+    lam = np.where(lam.imag < 0, lam.conj(), lam)
+    return np.where(conv, lam, np.nan + 0j).reshape(P, c)
 
 
 def _distinct(roots: np.ndarray) -> np.ndarray:
@@ -394,9 +476,7 @@ def margin_map(
     every = np.arange(n2)
     run_reference(0, every)
     for i in range(1, n1):  # one vectorized step per row
-        batch = system.with_gains(G1[i], G2[i])
-        new, _, conv = polish(batch, roots[i - 1])
-        rts = _distinct(np.where(conv, new, np.nan + 0j))
+        rts = _distinct(_newton(system, G1[i], G2[i], roots[i - 1]))
         rts = np.where(np.abs(rts.imag) <= 1e-9 * (1 + np.abs(rts)), rts.real, rts)
         roots[i] = rts
         good = certify(i, rts, every)
