@@ -55,6 +55,8 @@ __all__ = ["MarginMap", "margin_map", "plane_root_bound"]
 LEVEL_STEP = 0.05
 #: The line lies at least this far left of the rightmost tracked root, 1/s.
 LINE_GAP = 0.2
+#: Spacing of the shared contour nodes in units of 1/τ_max (before bisection).
+CONTOUR_STEP = 0.05
 
 
 @dataclass(frozen=True, eq=False)
@@ -330,7 +332,7 @@ def _newton(
     g2: np.ndarray,
     starts: np.ndarray,
     *,
-    maxiter: int = 60,
+    maxiter: int = 16,
     tol: float = 1e-13,
 ) -> np.ndarray:
     """Newton on det Δ at gains ``(g1_p, g2_p)`` from ``starts`` (P, c).
@@ -338,8 +340,10 @@ def _newton(
     The step and stopping rule of :func:`~delaystab.spectrum.system.polish`,
     :math:`\\delta = -1/\\operatorname{tr}(\\Delta^{-1}\\Delta')`, stop at
     :math:`|\\delta| \\le \\mathrm{tol}(1 + |\\lambda|)`, but each iteration works
-    only on the starts not yet converged. Returns the roots with Im ≥ 0, NaN where
-    a start did not converge.
+    only on the starts not yet converged, and at most ``maxiter`` times (a start
+    from the neighbouring point's root needs about six; one that wanders is
+    dropped, and the certificate of its point decides). Returns the roots with
+    Im ≥ 0, NaN where a start did not converge.
     """
     P, c = starts.shape
     lam = np.array(starts, dtype=complex).ravel()
@@ -435,7 +439,7 @@ def margin_map(
     G1, G2 = np.meshgrid(a1, a2, indexing="ij")
     n1, n2 = G1.shape
     c = candidates
-    spacing = 0.05 / max(system.tau_max, 1e-3)
+    spacing = CONTOUR_STEP / max(system.tau_max, 1e-3)
     contours = _Contours(system, G1, G2, spacing)
     roots = np.full((n1, n2, c), np.nan + 0j)
     galerkin = np.full((n1, n2, c), np.nan + 0j)

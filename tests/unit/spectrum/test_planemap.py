@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from delaystab.model.bodies import build_model
+from delaystab.model.system import DelaySystem, GainPlane
 from delaystab.spectrum.planemap import margin_map, plane_root_bound
 from delaystab.spectrum.system import (
     count_roots_right_of,
@@ -58,6 +59,32 @@ def test_dense_map_agrees_with_the_reference_across_the_boundary(name, params, t
     assert m.certified.all() and m.verified.all()
     # most points are tracked, not recomputed by the reference
     assert m.reference.mean() < 0.2
+
+
+def six_states() -> DelaySystem:
+    """The double pendulum and the paper's pendulum, weakly coupled: 6 states,
+    two delays, one plane acting on both bodies."""
+    dp = build_model("double-pendulum", tau_e=0.1)
+    pp = build_model("paper", tau_e=0.1)
+    A0 = np.zeros((6, 6))
+    A0[:4, :4], A0[4:, 4:] = dp.A0, pp.A0
+    A0[4, 0] = 0.5
+    A = np.zeros((2, 6, 6))
+    A[0, :4, :4], A[1, 4:, 4:] = dp.A[0], pp.A[0]
+    p, q = dp.plane, pp.plane
+    plane = GainPlane(0.1, np.r_[p.b, q.b], np.r_[p.c1, q.c1], np.r_[p.c2, q.c2])
+    return DelaySystem(A0, (0.1, 0.2), A, plane=plane)
+
+
+def test_six_state_map_agrees_with_the_reference():
+    system = six_states()
+    g1, g2 = np.linspace(0, 1000, 21), np.linspace(0, 300, 17)
+    _, ref = reference(system, g1, g2)
+    alpha = ref.spectral_abscissa
+    assert (alpha < 0).any() and (alpha > 0).any()
+    m = margin_map(system, g1, g2, N)
+    assert_agrees(m, ref)
+    assert m.certified.all()
 
 
 @pytest.mark.parametrize("name", MODELS)
