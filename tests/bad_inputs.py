@@ -285,4 +285,10 @@ BAD_CLI = [
         "rightmost --model paper --model-file m.yaml",
         "--model",
     ),
+    (
+        "chart method with no model path (reduced)",
+        "chart --model paper --tau-e 0.1 --kpe 0:10:3 --kde 0:10:3 --method reduced "
+        "--out /tmp/c.nc",
+        "--method reduced",
+    ),
 ]
