@@ -87,6 +87,35 @@ def test_six_state_map_agrees_with_the_reference():
     assert m.certified.all()
 
 
+def neutral_and_ode_systems() -> list[DelaySystem]:
+    """A neutral system, the same with a mass matrix (E = T), and an ODE plane."""
+    T = np.eye(3) + 0.3 * np.random.default_rng(4).normal(size=(3, 3))
+    plane = GainPlane(0.05, [0, 0, 1.0], [1.0, 0, 0], [0, 1.0, 0])
+    A0 = np.array([[0, 1, 0], [4.0, -0.1, 1], [0, 0, -5.0]])
+    A = np.array([[[0, 0, 0], [-6.0, -1.5, 0], [1.0, 0, 0]]])
+    B = np.array([[[0, 0, 0], [0, -0.3, 0], [0, 0, 0]]])
+    moved = GainPlane(0.05, T @ plane.b, plane.c1, plane.c2)
+    return [
+        DelaySystem(A0, (0.12,), A, neutral=(0.08,), B=B, plane=plane),
+        DelaySystem(T @ A0, (0.12,), T @ A, E=T, neutral=(0.08,), B=T @ B,
+                    plane=moved),
+        DelaySystem(A0, plane=GainPlane(0.0, plane.b, plane.c1, plane.c2)),
+    ]  # fmt: skip
+
+
+@pytest.mark.parametrize("which", range(3))
+def test_neutral_mass_matrix_and_ode_maps_agree_with_the_reference(which):
+    system = neutral_and_ode_systems()[which]
+    g1, g2 = np.linspace(-5, 40, 15), np.linspace(-2, 20, 13)
+    P, D = np.meshgrid(g1, g2, indexing="ij")
+    ref = rightmost_system(system.with_gains(P, D), 24)
+    alpha = ref.spectral_abscissa
+    assert (alpha < 0).any() and (alpha > 0).any()
+    m = margin_map(system, g1, g2, 24)
+    assert_agrees(m, ref)
+    assert m.certified.all()
+
+
 @pytest.mark.parametrize("name", MODELS)
 def test_seeded_random_maps_agree_with_the_reference(name):
     rng = np.random.default_rng(20231)
