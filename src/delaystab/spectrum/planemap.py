@@ -52,7 +52,7 @@ from .system import DEFAULT_NODES, relative_residual, rightmost_system
 __all__ = ["MarginMap", "margin_map", "plane_root_bound"]
 
 #: Spacing of the certificate lines Re λ = σ (levels), 1/s.
-LEVEL_STEP = 0.05
+LEVEL_STEP = 0.1
 #: The line lies at least this far left of the rightmost tracked root, 1/s.
 LINE_GAP = 0.2
 #: Spacing of the shared contour nodes in units of 1/τ_max (before bisection).
