@@ -413,4 +413,10 @@ BAD_CLI = [
         "margins --tau-b 0.2 --kpb 2 --kdb 1 --tau-e 0.1 --kpe 1 --kde 1 --gain-max 0",
         "argument --gain-max: must be > 0 (",
     ),
+    (
+        "chart method with no model path (reduced)",
+        "chart --model paper --tau-e 0.1 --kpe 0:10:3 --kde 0:10:3 --method reduced "
+        "--out /tmp/c.nc",
+        "--method reduced",
+    ),
 ]
