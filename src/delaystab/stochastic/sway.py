@@ -10,7 +10,10 @@ of the axis (residual :math:`|\\Delta| <` :data:`RESIDUAL`: a proof) or the coun
 finds one; anywhere else (the count is undetermined) ``unverified``.
 ``full_check`` replaces the count by :func:`delaystab.spectrum.rightmost.verify`
 (it also counts the roots right of the reported one, as the ``rightmost`` command
-does).
+does). A vector :class:`~delaystab.model.system.DelaySystem` goes through the same
+rule with its own engine (:func:`delaystab.spectrum.system.rightmost_system`), the
+argument-principle count on :math:`\\det\\Delta` and the relative residual
+(:func:`delaystab.spectrum.system.relative_residual`).
 """
 
 from __future__ import annotations
@@ -20,13 +23,22 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..model.dde import LinearDDE
+from ..model.system import DelaySystem
 from ..spectrum.galerkin import DEFAULT_MODES
 from ..spectrum.rightmost import rightmost, verify
 from ..spectrum.rootcount import count_roots_right_of
+from ..spectrum.system import count_roots_right_of as count_system
+from ..spectrum.system import relative_residual, rightmost_system, verify_system
 from .measures import MEASURES, SwayMeasures, band_limited, check_band, sway_measures
-from .transfer import ScalarTransfer
+from .transfer import ScalarTransfer, SystemTransfer
 
-__all__ = ["POLES", "STATUS", "SwayResult", "stationary_sway"]
+__all__ = [
+    "POLES",
+    "STATUS",
+    "SwayResult",
+    "stationary_sway",
+    "stationary_sway_system",
+]
 
 #: Status codes of a point (index = code).
 STATUS = ("stable", "unstable", "unverified")
@@ -56,9 +68,9 @@ class SwayResult:
 
 
 def stationary_sway(
-    dde: LinearDDE,
+    dde: LinearDDE | DelaySystem,
     *,
-    noise_gain: float,
+    noise_gain: float | None = None,
     output: tuple[float, float, float] = (1.0, 0.0, 0.0),
     noise_tau: float = 0.0,
     intensity: float = 1.0,
@@ -66,52 +78,66 @@ def stationary_sway(
     modes: int = DEFAULT_MODES,
     method: str = "fast",
     full_check: bool = False,
+    noise_b=None,
+    output_c=None,
 ) -> SwayResult:
-    """The sway measures of every verified-stable equation of ``dde``.
+    """The sway measures of every verified-stable model of a batch.
 
     Parameters
     ----------
-    dde : LinearDDE
-        A batch of retarded scalar equations.
+    dde : LinearDDE or DelaySystem
+        A batch of retarded scalar equations, or of retarded vector systems
+        (:func:`stationary_sway_system`).
     noise_gain, output, noise_tau
-        As :class:`~delaystab.stochastic.transfer.ScalarTransfer`.
+        As :class:`~delaystab.stochastic.transfer.ScalarTransfer` (``noise_gain``
+        for a scalar equation only).
     intensity, band
         As :func:`~delaystab.stochastic.measures.sway_measures`.
     modes, method
-        Of the rightmost-root engine.
+        Of the rightmost-root engine (``modes``: collocation nodes N of a vector
+        system; ``method`` only for a scalar equation).
     full_check : bool
-        Verify with :func:`~delaystab.spectrum.rightmost.verify` (slower).
+        Verify with :func:`~delaystab.spectrum.rightmost.verify` (vector:
+        :func:`~delaystab.spectrum.system.verify_system`; slower).
+    noise_b, output_c : array_like, (n,)
+        :math:`b_n` and :math:`c_y` of a vector system
+        (:class:`~delaystab.stochastic.transfer.SystemTransfer`).
     """
-    res = rightmost(dde, modes, k=POLES, method=method)
-    engine_stable = np.asarray(res.stable)
-    if full_check:
-        check = verify(dde, res)
-        verified = np.asarray(check.verified)
-        status = np.where(verified, np.where(engine_stable, 0, 1), 2)
-    else:
-        # stable needs the count (no root right of the axis); unstable is proved
-        # by the exact root the engine found there (|Δ| small, Re λ > 0)
-        status = np.full(dde.shape, 2, np.int8)
-        found = (
-            ~engine_stable
-            & (np.asarray(res.root.real) > 0)
-            & np.isfinite(res.residual)
-            & (np.asarray(res.residual) < RESIDUAL)
-        )
-        status[found] = 1
-        check = engine_stable & ~found
-        if np.any(check):
-            sub = dde[check] if dde.shape else dde
-            count = np.asarray(count_roots_right_of(sub, 0.0))
-            status[check] = np.where(count == 0, 0, np.where(count > 0, 1, 2))
-    status = np.asarray(status, np.int8).reshape(dde.shape)
-    values = {m: np.full(dde.shape, np.nan) for m in MEASURES}
-    errors = {m: np.full(dde.shape, np.nan) for m in MEASURES}
-    ok = status == 0
     f_band = check_band(band)
     if not (np.isfinite(intensity) and intensity > 0):
         raise ValueError(f"noise intensity must be > 0 and finite, got {intensity!r}")
-    whole = ScalarTransfer(dde, res.roots, noise_gain, output, noise_tau)
+    if isinstance(dde, DelaySystem):
+        if noise_b is None or output_c is None:
+            raise ValueError("noise_b, output_c: a vector system needs both")
+        if dde.is_neutral:
+            raise ValueError(
+                "model: the sway quadrature needs a retarded system (no neutral "
+                "term B); a neutral one has no decaying spectrum"
+            )
+        res = rightmost_system(dde, modes, k=POLES)
+        whole = SystemTransfer(dde, noise_b, output_c, res.roots, output, noise_tau)
+        status = _status(
+            dde,
+            res,
+            relative_residual(dde, np.nan_to_num(res.root)),
+            (lambda: verify_system(dde, res).verified) if full_check else None,
+            lambda sub: count_system(sub, 0.0),
+        )
+    else:
+        if noise_gain is None:
+            raise ValueError("noise_gain: a scalar equation needs it")
+        res = rightmost(dde, modes, k=POLES, method=method)
+        whole = ScalarTransfer(dde, res.roots, noise_gain, output, noise_tau)
+        status = _status(
+            dde,
+            res,
+            np.asarray(res.residual),
+            (lambda: verify(dde, res).verified) if full_check else None,
+            lambda sub: count_roots_right_of(sub, 0.0),
+        )
+    values = {m: np.full(dde.shape, np.nan) for m in MEASURES}
+    errors = {m: np.full(dde.shape, np.nan) for m in MEASURES}
+    ok = status == 0
     limited = band_limited(whole.decay)
     if np.any(ok):
         flat = np.flatnonzero(ok.ravel())
@@ -125,3 +151,41 @@ def stationary_sway(
         status,
         np.asarray(res.spectral_abscissa),
     )
+
+
+def stationary_sway_system(
+    system: DelaySystem, noise_b, output_c, **options
+) -> SwayResult:
+    """:func:`stationary_sway` of a batch of vector systems, :math:`y = c_y^\\mathsf
+    {T}x` driven through :math:`b_n` (``options`` as :func:`stationary_sway`)."""
+    return stationary_sway(system, noise_b=noise_b, output_c=output_c, **options)
+
+
+def _status(model, res, residual, full, count) -> np.ndarray:
+    """The status of every point (:data:`STATUS`), one rule for every model.
+
+    ``full`` (or None) gives the verification flags of the full check; ``count``
+    counts the roots right of the axis of a sub-batch. Without the full check,
+    stable needs the count (no root right of the axis); unstable is proved by the
+    exact root the engine found there (``residual`` < :data:`RESIDUAL`, Re λ > 0)
+    or by a positive count.
+    """
+    engine_stable = np.asarray(res.stable)
+    if full is not None:
+        verified = np.asarray(full())
+        status = np.where(verified, np.where(engine_stable, 0, 1), 2)
+    else:
+        status = np.full(model.shape, 2, np.int8)
+        found = (
+            ~engine_stable
+            & (np.asarray(res.root.real) > 0)
+            & np.isfinite(residual)
+            & (np.asarray(residual) < RESIDUAL)
+        )
+        status[found] = 1
+        check = engine_stable & ~found
+        if np.any(check):
+            sub = model[check] if model.shape else model
+            n = np.asarray(count(sub))
+            status[check] = np.where(n == 0, 0, np.where(n > 0, 1, 2))
+    return np.asarray(status, np.int8).reshape(model.shape)
