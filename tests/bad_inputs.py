@@ -338,4 +338,19 @@ BAD_CLI = [
         "sway-stats --tau-b 0.2 --kpb 2.13 --kdb 0.69 --kpe 50",
         "--tau-e",
     ),
+    (
+        "sway-stats: centre of pressure of the two-segment body",
+        "sway-stats --model double-pendulum --output cop",
+        "--output",
+    ),
+    (
+        "sway-stats: simulation of a vector model",
+        "sway-stats --model activation --simulate 60",
+        "--simulate",
+    ),
+    (
+        "sway-stats: scalar reflex gain on a two-segment body",
+        "sway-stats --model double-pendulum --kdb 1",
+        "--kdb",
+    ),
 ]

@@ -22,6 +22,7 @@ from .args import (
     positive_in,
     within,
 )
+from .models import add_model_options, model_chosen, require_reflex
 
 __all__ = ["register"]
 
@@ -54,15 +55,62 @@ def _units(output: str) -> dict[str, str]:
     }
 
 
+def _sway_model(args: argparse.Namespace, band: tuple[float, float]):
+    """The sway of the model of ``--model``/``--model-file`` (vector path)."""
+    from ..model.modelfile import read_model_file
+    from ..stochastic.sway import stationary_sway_system
+    from ..stochastic.transfer import model_channels
+    from .models import model_system
+
+    if args.simulate is not None:
+        raise UsageError(
+            "--simulate: the Euler-Maruyama check runs on the paper's scalar "
+            "equation only (without --model/--model-file)"
+        )
+    system = model_system(args)
+    if system.is_neutral:
+        raise UsageError(
+            "--model-file: the model is neutral (a term B x'(t - sigma)); the sway "
+            "quadrature needs a retarded model"
+        )
+    if args.model_file is not None:
+        if args.output != "theta":
+            raise UsageError(
+                f"--output {args.output}: a model file defines one output "
+                "(output.c); use --output theta"
+            )
+        mf = read_model_file(args.model_file)
+        if mf.noise_b is None:
+            raise UsageError(
+                "--model-file: the model has neither noise.b nor plane.b; the "
+                "noise input is undefined"
+            )
+        b, c, poly = mf.noise_b, mf.output_c, (1.0, 0.0, 0.0)
+    else:
+        try:
+            ch = model_channels(args.model, dict(args.param), args.output)
+        except ValueError as err:
+            raise UsageError(str(err)) from None
+        b, c, poly = ch.noise_b, ch.output_c, ch.output
+    return stationary_sway_system(
+        system,
+        b,
+        c,
+        output=poly,
+        noise_tau=args.noise_tau,
+        intensity=args.noise_intensity,
+        band=band,
+        modes=args.modes,
+        full_check=True,
+    )
+
+
 def _sway_stats(args: argparse.Namespace) -> int:
     from ..model.models import BodyConstants, assisted_model
     from ..stochastic.measures import MEASURES
     from ..stochastic.sway import STATUS, stationary_sway
     from ..stochastic.transfer import output_polynomial
 
-    exo = bool(args.kpe or args.kde)
-    if exo and args.tau_e is None:
-        raise UsageError("--kpe/--kde need --tau-e")
     lo, hi = args.band
     if not lo < hi:
         raise UsageError(f"--band: F_LO must be < F_HI, got {lo:g} {hi:g}")
@@ -71,21 +119,33 @@ def _sway_stats(args: argparse.Namespace) -> int:
             "--simulate with --output cop needs --noise-tau > 0 (under white noise "
             "the centre of pressure has no finite variance to estimate)"
         )
-    c = BodyConstants()
-    dde = assisted_model(
-        args.kpb, args.kdb, args.tau_b, args.kpe, args.kde, args.tau_e if exo else None
-    )
-    res = stationary_sway(
-        dde,
-        noise_gain=1.0 / c.inertia,
-        output=output_polynomial(args.output, c),
-        noise_tau=args.noise_tau,
-        intensity=args.noise_intensity,
-        band=(lo, hi),
-        modes=args.modes,
-        method=args.method,
-        full_check=True,
-    )
+    if model_chosen(args):
+        res = _sway_model(args, (lo, hi))
+    else:
+        require_reflex(args)
+        exo = bool(args.kpe or args.kde)
+        if exo and args.tau_e is None:
+            raise UsageError("--kpe/--kde need --tau-e")
+        c = BodyConstants()
+        dde = assisted_model(
+            args.kpb,
+            args.kdb,
+            args.tau_b,
+            args.kpe,
+            args.kde,
+            args.tau_e if exo else None,
+        )
+        res = stationary_sway(
+            dde,
+            noise_gain=1.0 / c.inertia,
+            output=output_polynomial(args.output, c),
+            noise_tau=args.noise_tau,
+            intensity=args.noise_intensity,
+            band=(lo, hi),
+            modes=args.modes,
+            method=args.method,
+            full_check=True,
+        )
     status = STATUS[int(res.status)]
     if status != "stable":
         why = (
@@ -224,9 +284,13 @@ def register(sub) -> None:
         "RMS, mean distance and velocity, mean frequency, f50, f95, centroidal "
         "frequency and frequency dispersion (Prieto et al. 1996), from the "
         "closed-loop transfer function. Refused (exit 1) where the model is not "
-        "verified stable.",
+        "verified stable. With --model or --model-file: of that linear model "
+        "(options as rightmost; the noise is a torque at the ankle or the model "
+        "file's noise.b, theta is the model's output; --modes is the number of "
+        "collocation intervals N).",
     )
-    add_reflex(p)
+    add_reflex(p, defaults=(None, None, None))
+    add_model_options(p)
     p.add_argument(
         "--tau-e",
         type=delay_or_zero,
@@ -262,8 +326,9 @@ def register(sub) -> None:
         "--output",
         choices=("theta", "com", "cop"),
         default=default("sway_stats.output"),
-        help="theta (ankle angle, rad), com (centre of mass, m) or cop (centre of "
-        "pressure, m)",
+        help="theta (ankle angle, rad; of a model file its output.c), com (centre "
+        "of mass, m) or cop (centre of pressure, m); com and cop are not defined "
+        "for every model",
     )
     band = default("sway_stats.band")
     p.add_argument(
