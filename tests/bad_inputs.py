@@ -344,8 +344,8 @@ BAD_CLI = [
         "--output",
     ),
     (
-        "sway-stats: simulation of a vector model",
-        "sway-stats --model activation --simulate 60",
+        "sway-stats: simulated COP of a vector model",
+        "sway-stats --model activation --output cop --noise-tau 0.1 --simulate 60",
         "--simulate",
     ),
     (

@@ -6,6 +6,8 @@ import argparse
 import math
 import sys
 
+import numpy as np
+
 from ..workflow.schema import default
 from .args import (
     MAX_EXO_GAIN,
@@ -62,10 +64,10 @@ def _sway_model(args: argparse.Namespace, band: tuple[float, float]):
     from ..stochastic.transfer import model_channels
     from .models import model_system
 
-    if args.simulate is not None:
+    if args.simulate is not None and args.output == "cop":
         raise UsageError(
-            "--simulate: the Euler-Maruyama check runs on the paper's scalar "
-            "equation only (without --model/--model-file)"
+            "--simulate with --output cop: on a model the simulation records the "
+            "output and its rate, not the acceleration; use --output theta or com"
         )
     system = model_system(args)
     if system.is_neutral:
@@ -92,6 +94,7 @@ def _sway_model(args: argparse.Namespace, band: tuple[float, float]):
         except ValueError as err:
             raise UsageError(str(err)) from None
         b, c, poly = ch.noise_b, ch.output_c, ch.output
+    args.channels = (system, b, c, poly)
     return stationary_sway_system(
         system,
         b,
@@ -175,7 +178,10 @@ def _sway_stats(args: argparse.Namespace) -> int:
             f"diverges; values over [0, {hi:g}] Hz"
         )
     if args.simulate is not None:
-        payload["simulated"] = _simulated(args, dde, c)
+        if model_chosen(args):
+            payload["simulated"] = _simulated_model(args, *args.channels)
+        else:
+            payload["simulated"] = _simulated(args, dde, c)
     emit(args, payload, _text(payload))
     return 0
 
@@ -202,6 +208,46 @@ def _simulated(args: argparse.Namespace, dde, c) -> dict:
     ):
         out[name] = {"value": est.value, "stderr": est.stderr}
     if o2 == 0:
+        v = o0 * s.rate
+        for name, est in (
+            ("velocity_rms", rms_estimate(v)),
+            ("mean_velocity", batch_means(abs(v))),
+        ):
+            out[name] = {"value": est.value, "stderr": est.stderr}
+    out.update(
+        duration=args.simulate,
+        replicates=args.replicates,
+        step=s.step,
+        seed=args.seed,
+        method="Euler-Maruyama, batch means (20 per replicate)",
+    )
+    return out
+
+
+def _simulated_model(args: argparse.Namespace, system, b, c, poly) -> dict:
+    from ..stochastic.simulate import batch_means, rms_estimate, simulate_system
+    from ..stochastic.transfer import SystemTransfer
+
+    s = simulate_system(
+        system,
+        b,
+        c,
+        intensity=args.noise_intensity,
+        noise_tau=args.noise_tau,
+        duration=args.simulate,
+        replicates=args.replicates,
+        seed=args.seed,
+    )
+    o0 = poly[0]
+    y = o0 * s.output
+    out = {}
+    for name, est in (
+        ("rms", rms_estimate(y)),
+        ("mean_distance", batch_means(abs(y))),
+    ):
+        out[name] = {"value": est.value, "stderr": est.stderr}
+    decay = SystemTransfer(system, b, c, np.zeros(1, complex), poly, args.noise_tau)
+    if decay.decay >= 2:  # the rate has a finite variance: it is y'
         v = o0 * s.rate
         for name, est in (
             ("velocity_rms", rms_estimate(v)),

@@ -31,10 +31,12 @@ from ..model.dde import LinearDDE
 __all__ = [
     "MAX_DURATION",
     "BatchEstimate",
+    "SimulatedOutput",
     "SimulatedSway",
     "batch_means",
     "rms_estimate",
     "simulate_sway",
+    "simulate_system",
     "step_dividing",
     "welch_psd",
 ]
@@ -255,3 +257,160 @@ def welch_psd(
     f, p = welch(np.asarray(values, float), fs=1.0 / dt, nperseg=nper, axis=0,
                  detrend="constant")  # fmt: skip
     return f, p
+
+
+def _system_kernel():
+    """The compiled step loop of a vector system (numba, imported on first use)."""
+    from numba import njit
+
+    @njit(cache=True)
+    def run(F0, Fk, lags, g, c, h, tau_n, xi, sigma, stride, out_y, out_v, ring,
+            noise, pos0, start):  # fmt: skip
+        L = ring.shape[0]
+        n = ring.shape[1]
+        R = xi.shape[1]
+        K = lags.shape[0]
+        sqh = math.sqrt(h)
+        acc = np.empty(n)
+        pos = pos0
+        for i in range(xi.shape[0]):
+            nxt = (pos + 1) % L
+            step = start + i
+            o = step // stride
+            record = step % stride == 0 and o < out_y.shape[0]
+            for r in range(R):
+                for a in range(n):
+                    s = 0.0
+                    for b in range(n):
+                        s += F0[a, b] * ring[pos, b, r]
+                    for k in range(K):
+                        j = (pos - lags[k]) % L
+                        for b in range(n):
+                            s += Fk[k, a, b] * ring[j, b, r]
+                    acc[a] = s
+                if tau_n > 0:
+                    nz = noise[r]
+                    for a in range(n):
+                        acc[a] += g[a] * nz
+                    noise[r] = nz + (-nz * h + sigma * sqh * xi[i, r]) / tau_n
+                    kick = 0.0
+                else:
+                    kick = sigma * sqh * xi[i, r]
+                if record:
+                    y = 0.0
+                    v = 0.0
+                    for a in range(n):
+                        y += c[a] * ring[pos, a, r]
+                        v += c[a] * acc[a]
+                    out_y[o, r] = y
+                    out_v[o, r] = v
+                for a in range(n):
+                    ring[nxt, a, r] = ring[pos, a, r] + h * acc[a] + g[a] * kick
+            pos = nxt
+        return pos
+
+    return run
+
+
+@dataclass(frozen=True, eq=False)
+class SimulatedOutput:
+    """Recorded output of :func:`simulate_system`.
+
+    Attributes
+    ----------
+    output, rate : ndarray, ``(samples, replicates)``
+        :math:`y = c_y^\\mathsf{T}x` and :math:`c_y^\\mathsf{T}E^{-1}f(x)`, the
+        rate without the white-noise impulse (equal to :math:`\\dot y` where
+        :math:`c_y^\\mathsf{T}E^{-1}b_n = 0` or the noise is coloured), after
+        burn-in.
+    dt, step : float
+        Sample interval of the record and integration step, s.
+    """
+
+    output: np.ndarray
+    rate: np.ndarray
+    dt: float
+    step: float
+
+
+def simulate_system(
+    system,
+    noise_b,
+    output_c,
+    *,
+    intensity: float = 1.0,
+    noise_tau: float = 0.0,
+    duration: float = 600.0,
+    burn_in: float = 20.0,
+    replicates: int = 4,
+    max_step: float = 1e-3,
+    sample_interval: float = 0.01,
+    seed: int = 0,
+) -> SimulatedOutput:
+    """Euler–Maruyama runs of one retarded vector system driven by noise.
+
+    .. math::
+
+        dx = E^{-1}\\Bigl(A_0x + \\sum_k A_k x(t-\\tau_k) - K x(t-\\tau_p)\\Bigr)dt
+            + E^{-1}b_n\\,\\sigma\\,dW
+
+    (white noise; coloured: :math:`+E^{-1}b_n n\\,dt` with
+    :math:`\\tau_n\\,dn = -n\\,dt + \\sigma\\,dW`), :math:`K` the gain plane's
+    matrix, zero history, the step dividing every delay, replicates side by side.
+    Options as :func:`simulate_sway`; ``system`` is one
+    :class:`~delaystab.model.system.DelaySystem` (batch shape ``()``) without
+    neutral terms.
+    """
+    if system.shape != ():
+        raise ValueError(
+            f"simulate_system takes one system, got a batch {system.shape}"
+        )
+    if system.is_neutral:
+        raise ValueError("model: the simulation needs a retarded system (no B)")
+    if not (0 < duration <= MAX_DURATION):
+        raise ValueError(
+            f"duration must be in (0, {MAX_DURATION:g}] s, got {duration!r}"
+        )
+    if not (0 <= burn_in <= MAX_DURATION):
+        raise ValueError(f"burn_in must be in [0, {MAX_DURATION:g}] s, got {burn_in!r}")
+    if not 1 <= replicates <= 64:
+        raise ValueError(f"replicates must be in 1..64, got {replicates!r}")
+    if not (np.isfinite(intensity) and intensity > 0):
+        raise ValueError(f"noise intensity must be > 0 and finite, got {intensity!r}")
+    if not (np.isfinite(noise_tau) and noise_tau >= 0):
+        raise ValueError(f"noise_tau must be >= 0 s and finite, got {noise_tau!r}")
+    E = system.E
+    mats = [np.asarray(system.A[k]) for k in range(len(system.delays))]
+    taus = list(system.delays)
+    if system.plane is not None:
+        mats.append(-system.plane_matrix())
+        taus.append(system.plane.tau)
+    positive = [t for t in taus if t > 0]
+    h = step_dividing(positive, max_step) if positive else max_step
+    lags = np.array([round(t / h) for t in taus], dtype=np.int64)
+    F0 = np.linalg.solve(E, system.A0)
+    Fk = (
+        np.stack([np.linalg.solve(E, m) for m in mats])
+        if mats
+        else np.zeros((0, system.n, system.n))
+    )
+    g = np.linalg.solve(E, np.asarray(noise_b, float))
+    c = np.asarray(output_c, float)
+    stride = max(1, round(sample_interval / h))
+    n_burn = math.ceil(burn_in / h / stride) * stride
+    n_total = n_burn + math.ceil(duration / h / stride) * stride
+    n_out = n_total // stride
+    out = np.zeros((2, n_out, replicates))
+    ring = np.zeros((int(lags.max(initial=0)) + 1, system.n, replicates))
+    noise = np.zeros(replicates)
+    run = _system_kernel()
+    rng = np.random.default_rng(seed)
+    chunk = 50_000
+    pos = 0
+    for start in range(0, n_total, chunk):
+        xi = rng.standard_normal((min(chunk, n_total - start), replicates))
+        pos = run(np.ascontiguousarray(F0), np.ascontiguousarray(Fk), lags, g, c, h,
+                  float(noise_tau), xi, math.sqrt(intensity), stride, out[0], out[1],
+                  ring, noise, pos, start)  # fmt: skip
+    skip = n_burn // stride
+    return SimulatedOutput(out[0, skip:], out[1, skip:], h * stride, h)

@@ -78,7 +78,10 @@ def test_double_pendulum_theta_and_com(capsys):
 def test_refusals_name_the_option(tmp_path, capsys):
     code, err = fail(capsys, "--model", "double-pendulum", "--output", "cop")
     assert code == 2 and "--output cop" in err
-    code, err = fail(capsys, "--model", "paper", "--simulate", "60")
+    code, err = fail(
+        capsys, "--model", "paper", "--output", "cop", "--noise-tau", "0.1",
+        "--simulate", "60",
+    )  # fmt: skip
     assert code == 2 and "--simulate" in err
     code, err = fail(capsys, "--model", "double-pendulum", "--kpb", "1")
     assert code == 2 and "--kpb" in err
@@ -99,3 +102,12 @@ def test_refusals_name_the_option(tmp_path, capsys):
 def test_unstable_model_is_refused(capsys):
     code, err = fail(capsys, "--model", "paper", "--param", "Kpb=0.5")
     assert code == 1 and "unstable" in err
+
+
+def test_simulation_of_a_model_matches_the_scalar_simulation(capsys):
+    # the same seed drives the same Euler-Maruyama steps on both paths
+    args = (*P0, "--simulate", "60", "--replicates", "2")
+    scalar = run(capsys, *args)["simulated"]
+    vector = run(capsys, "--model", "paper", *args)["simulated"]
+    for name in ("rms", "velocity_rms", "mean_distance", "mean_velocity"):
+        assert vector[name]["value"] == pytest.approx(scalar[name]["value"], rel=1e-9)

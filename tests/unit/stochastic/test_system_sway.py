@@ -178,3 +178,32 @@ def test_unstable_model_gets_nan_and_status_unstable():
         r = stationary_sway_system(system, ch.noise_b, ch.output_c, full_check=full)
         assert STATUS[int(r.status)] == "unstable"
         assert np.isnan(float(r.measures.values["rms"]))
+
+
+@pytest.mark.parametrize("noise_tau", [0.0, 0.1])
+def test_vector_simulator_reproduces_the_scalar_simulator(noise_tau):
+    from delaystab.stochastic.simulate import simulate_sway, simulate_system
+
+    dde, system = _pair()
+    kw = {"duration": 30.0, "burn_in": 5.0, "replicates": 2, "seed": 3}
+    a = simulate_sway(dde, noise_gain=1 / C.inertia, noise_tau=noise_tau, **kw)
+    b = simulate_system(system, system.plane.b, [1.0, 0.0], noise_tau=noise_tau, **kw)
+    assert a.step == b.step and a.theta.shape == b.output.shape
+    scale = np.max(np.abs(a.theta))
+    assert np.max(np.abs(b.output - a.theta)) <= 1e-9 * scale
+    assert np.max(np.abs(b.rate - a.rate)) <= 1e-9 * np.max(np.abs(a.rate))
+
+
+@pytest.mark.parametrize("output", ["theta", "com"])
+def test_double_pendulum_simulation_within_3_standard_errors(output):
+    from delaystab.stochastic.simulate import rms_estimate, simulate_system
+
+    system = build_model("double-pendulum")
+    ch = model_channels("double-pendulum", None, output)
+    r = stationary_sway_system(system, ch.noise_b, ch.output_c)
+    sim = simulate_system(
+        system, ch.noise_b, ch.output_c, duration=600.0, replicates=4, seed=1
+    )
+    for name, record in (("rms", sim.output), ("velocity_rms", sim.rate)):
+        est = rms_estimate(record)
+        assert abs(est.value - float(r.measures.values[name])) < 3 * est.stderr, name
