@@ -156,8 +156,12 @@ def stationary_sway(
 def stationary_sway_system(
     system: DelaySystem, noise_b, output_c, **options
 ) -> SwayResult:
-    """:func:`stationary_sway` of a batch of vector systems, :math:`y = c_y^\\mathsf
-    {T}x` driven through :math:`b_n` (``options`` as :func:`stationary_sway`)."""
+    """:func:`stationary_sway` of a batch of vector systems.
+
+    The output :math:`y = c_y^\\mathsf{T}x` (``output_c``) driven through
+    :math:`E x' = \\dots + b_n n(t)` (``noise_b``); ``options`` as
+    :func:`stationary_sway`.
+    """
     return stationary_sway(system, noise_b=noise_b, output_c=output_c, **options)
 
 
