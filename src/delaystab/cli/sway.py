@@ -58,7 +58,8 @@ def _units(output: str) -> dict[str, str]:
 
 
 def _sway_model(args: argparse.Namespace, band: tuple[float, float]):
-    """The sway of the model of ``--model``/``--model-file`` (vector path)."""
+    """The sway of the model of ``--model``/``--model-file`` (vector path) and
+    its channels ``(system, b_n, c_y, output polynomial)``."""
     from ..model.modelfile import read_model_file
     from ..stochastic.sway import stationary_sway_system
     from ..stochastic.transfer import model_channels
@@ -94,8 +95,7 @@ def _sway_model(args: argparse.Namespace, band: tuple[float, float]):
         except ValueError as err:
             raise UsageError(str(err)) from None
         b, c, poly = ch.noise_b, ch.output_c, ch.output
-    args.channels = (system, b, c, poly)
-    return stationary_sway_system(
+    res = stationary_sway_system(
         system,
         b,
         c,
@@ -106,6 +106,7 @@ def _sway_model(args: argparse.Namespace, band: tuple[float, float]):
         modes=args.modes,
         full_check=True,
     )
+    return res, (system, b, c, poly)
 
 
 def _sway_stats(args: argparse.Namespace) -> int:
@@ -123,7 +124,7 @@ def _sway_stats(args: argparse.Namespace) -> int:
             "the centre of pressure has no finite variance to estimate)"
         )
     if model_chosen(args):
-        res = _sway_model(args, (lo, hi))
+        res, channels = _sway_model(args, (lo, hi))
     else:
         require_reflex(args)
         exo = bool(args.kpe or args.kde)
@@ -179,7 +180,7 @@ def _sway_stats(args: argparse.Namespace) -> int:
         )
     if args.simulate is not None:
         if model_chosen(args):
-            payload["simulated"] = _simulated_model(args, *args.channels)
+            payload["simulated"] = _simulated_model(args, *channels)
         else:
             payload["simulated"] = _simulated(args, dde, c)
     emit(args, payload, _text(payload))
