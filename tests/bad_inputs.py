@@ -419,4 +419,19 @@ BAD_CLI = [
         "--out /tmp/c.nc",
         "--method reduced",
     ),
+    (
+        "sway-stats: centre of pressure of the two-segment body",
+        "sway-stats --model double-pendulum --output cop",
+        "--output",
+    ),
+    (
+        "sway-stats: simulated COP of a vector model",
+        "sway-stats --model activation --output cop --noise-tau 0.1 --simulate 60",
+        "--simulate",
+    ),
+    (
+        "sway-stats: scalar reflex gain on a two-segment body",
+        "sway-stats --model double-pendulum --kdb 1",
+        "--kdb",
+    ),
 ]
