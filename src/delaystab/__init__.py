@@ -16,10 +16,7 @@ import upper ones.
 
 from typing import Any
 
-from . import _legacy
 from ._version import __version__
-
-_legacy.install()
 
 #: Top-level name -> the subpackage that holds it; imported on first use, so that
 #: ``import delaystab.figures`` (or a figure job) does not load the numerics.
