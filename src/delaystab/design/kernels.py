@@ -15,13 +15,13 @@ solved for ω by Newton's method from the previous σ's ω, then
 :math:`y = \mathrm{Im}\,G(\sigma + i\omega)/\omega`, :math:`x = G(\sigma) - y\sigma`.
 A sequential continuation of scalar Newton steps: in numpy it costs ~50 µs of
 call overhead per evaluation of G; here about one complex exponential per delay.
-The numpy form (:func:`~delaystab.design.valley.real_pair_point`) is the
-reference of the tests.
+The numpy form (:func:`~delaystab.design.reference.real_pair_point`) is its
+reference.
 
 :func:`delta_derivatives` is :math:`\Delta^{(n)}(\lambda)` in closed form, the
 inner function of every multiple-root solve (:func:`~delaystab.design.multiple.
 refine`, which calls it some twenty times per solve with a handful of λ);
-:func:`~delaystab.design.structure.derivatives_numpy` is its numpy form.
+:func:`~delaystab.design.reference.derivatives` is its numpy form.
 """
 
 from __future__ import annotations

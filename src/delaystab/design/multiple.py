@@ -135,8 +135,8 @@ def _candidate(plane, kpe, kde, sigma, s: ActiveSet) -> Candidate:
 def _equations(plane, kpe, kde, sigma, omegas, s: ActiveSet) -> np.ndarray:
     """The residuals of an active set at (σ, ω_j, gains) in 1/s² (real vector):
     Re Δ⁽ⁿ⁾(σ) for n < ``s.real``, then Re and Im Δ⁽ⁿ⁾(σ + iω_j) for n < p_j
-    (compiled: :func:`.kernels.active_equations`; the reference is
-    :func:`_equations_numpy`)."""
+    (:func:`.kernels.active_equations`; the reference is
+    :func:`delaystab.design.reference.equations`)."""
     x, y = (float(v) for v in plane.axes.to_model(kpe, kde))
     return active_equations(
         *plane.rest_arrays,
@@ -148,17 +148,6 @@ def _equations(plane, kpe, kde, sigma, omegas, s: ActiveSet) -> np.ndarray:
         s.real,
         np.asarray(s.pairs, dtype=np.int64),
     )
-
-
-def _equations_numpy(plane, kpe, kde, sigma, omegas, s: ActiveSet) -> np.ndarray:
-    """:func:`_equations` from :meth:`~.structure.ExoPlane.derivatives`."""
-    out = []
-    if s.real:
-        out += list(plane.derivatives(kpe, kde, sigma, s.real - 1).real)
-    for w, p in zip(omegas, s.pairs, strict=True):
-        d = plane.derivatives(kpe, kde, sigma + 1j * w, p - 1)
-        out += [*d.real, *d.imag]
-    return np.array(out, dtype=float)
 
 
 def active_set(

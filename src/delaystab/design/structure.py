@@ -36,16 +36,16 @@ from .native import delta_derivatives
 __all__ = [
     "ExoPlane",
     "derivatives",
-    "derivatives_numpy",
     "exo_plane",
     "scan_roots",
 ]
 
 
 def derivatives(dde: LinearDDE, lam, order: int) -> np.ndarray:
-    """:math:`\\Delta^{(n)}(\\lambda)` for :math:`n = 0..` ``order`` (compiled:
-    :func:`.kernels.delta_derivatives`; same arguments and result as
-    :func:`derivatives_numpy`)."""
+    """:math:`\\Delta^{(n)}(\\lambda)` for :math:`n = 0..` ``order``, ``lam`` of any
+    shape, result of shape ``(order + 1,) + lam.shape``, by
+    :func:`.kernels.delta_derivatives` (the closed form is in
+    :func:`delaystab.design.reference.derivatives`, its numpy form)."""
     return _compiled(_one_equation(dde), np.asarray(lam, dtype=complex), order)
 
 
@@ -60,44 +60,6 @@ def _compiled(arrays: tuple, lam: np.ndarray, order: int) -> np.ndarray:
     flat = np.ascontiguousarray(lam.reshape(-1))
     out = delta_derivatives(*arrays, flat, int(order))
     return out.reshape((order + 1, *lam.shape))
-
-
-def derivatives_numpy(dde: LinearDDE, lam, order: int) -> np.ndarray:
-    """:math:`\\Delta^{(n)}(\\lambda)` for :math:`n = 0..` ``order``.
-
-    With :math:`q_k = P_k + D_k\\lambda + A_k\\lambda^2`,
-
-    .. math::
-
-        \\frac{d^n}{d\\lambda^n} q_k e^{-\\lambda\\tau_k}
-        = \\sum_{i=0}^{\\min(n, 2)} \\binom{n}{i} q_k^{(i)}(\\lambda)
-          (-\\tau_k)^{n-i} e^{-\\lambda\\tau_k}.
-
-    ``dde`` is one equation; ``lam`` any shape. Returns shape
-    ``(order + 1,) + lam.shape``.
-    """
-    lam = np.asarray(lam, dtype=complex)
-    taus = np.asarray(dde.delays)
-    P, D, A = (np.asarray(a, float).reshape(-1) for a in (dde.P, dde.D, dde.A))
-    lk = lam[..., None]
-    q = (P + (D + A * lk) * lk, D + 2.0 * A * lk, 2.0 * A + 0.0 * lk)
-    e = np.exp(-lk * taus)
-    out = []
-    for n in range(order + 1):
-        delayed = sum(
-            comb(n, i) * q[i] * (-taus) ** (n - i) for i in range(min(n, 2) + 1)
-        )
-        poly = (
-            -(lam**2) + float(dde.c1) * lam + float(dde.c0)
-            if n == 0
-            else (
-                -2.0 * lam + float(dde.c1)
-                if n == 1
-                else np.full(lam.shape, -2.0 * (n == 2))
-            )
-        )
-        out.append(poly - np.sum(delayed * e, axis=-1))
-    return np.array(out)
 
 
 @dataclass(frozen=True, eq=False)

@@ -100,43 +100,11 @@ def _close(plane, end: Candidate, window: str, modes: int) -> Candidate | None:
     return end
 
 
-def real_pair_point(plane: ExoPlane, sigma: float, omega: float):
-    r"""The tie of a real root σ and a pair σ ± iω, by Newton in ω from ``omega``.
-
-    Both roots on the line :math:`x + y\lambda = G(\lambda)` give
-    :math:`\mathrm{Re}\,G(\sigma + i\omega) = G(\sigma)` (solved, with
-    derivative :math:`-\mathrm{Im}\,G'(\sigma + i\omega)`), then
-    :math:`y = \mathrm{Im}\,G(\sigma + i\omega)/\omega`,
-    :math:`x = G(\sigma) - y\sigma`. Returns (ω, K_pe, K_de) or ``None``.
-    The numpy form of one step of :func:`.kernels.real_pair_trace` (its test
-    reference).
-    """
-    g0 = float(plane.G(sigma).real[0])
-    w = float(omega)
-    for _ in range(30):
-        g = plane.G(sigma + 1j * w, 1)
-        f = float(g[0].real) - g0
-        fp = -float(g[1].imag)
-        if not (np.isfinite(f) and np.isfinite(fp)) or fp == 0.0:
-            return None
-        step = f / fp
-        w -= step
-        if w <= 0:
-            return None
-        if abs(step) <= 1e-12 * (1.0 + w):
-            break
-    else:
-        return None
-    y = float(plane.G(sigma + 1j * w).imag[0]) / w
-    kpe, kde = plane.axes.to_user(g0 - y * sigma, y)
-    return w, float(kpe), float(kde)
-
-
 def real_pair_minimum(plane: ExoPlane, sigma: float, omega: float):
     r"""The lowest point of a real + pair valley: a fold of its σ-parameterization.
 
     Along the tie, :math:`F(\sigma, \omega) = \mathrm{Re}\,G(\sigma + i\omega)
-    - G(\sigma) = 0` (:func:`real_pair_point`); σ, which is α on the valley, is
+    - G(\sigma) = 0` (:func:`.kernels.real_pair_trace`); σ, which is α on the valley, is
     smallest where the curve's tangent is vertical in σ,
     :math:`\partial F/\partial\omega = -\mathrm{Im}\,G'(\sigma + i\omega) = 0`:
     a square system in (σ, ω), where the continuation in ω breaks down. Newton's

@@ -206,7 +206,7 @@ def newton_polish(
 
 
 def kernel_arrays(dde: LinearDDE) -> tuple[np.ndarray, ...]:
-    """``(c0, c1, P, D, A, delays)`` of a batch as the compiled kernels of
+    """``(c0, c1, P, D, A, delays)`` of a batch as the numba kernels of
     :mod:`~delaystab.spectrum.deltakernels` take them: contiguous float arrays,
     the batch flattened to its first axis."""
     m = dde.size
@@ -230,18 +230,17 @@ def newton_polish_flat(
     *,
     tol: float = 1e-13,
     maxiter: int = 60,
-    compiled: bool = True,
 ) -> PolishResult:
     """:func:`newton_polish` for one start per equation, iterating only the active.
 
     ``dde`` has a 1-D batch and ``lam0`` its shape. Element by element this is the
     same iteration, stopping rule and convergence test as :func:`newton_polish`
-    (same results to rounding), but converged or failed starts leave the working
-    set, so the cost follows the number of iterations each start needs, not the
-    slowest one's. ``compiled`` (default): each start iterates in the compiled
-    loop of :func:`~delaystab.spectrum.deltakernels.newton_flat` (no per-step
-    array overhead, which dominates for the small batches of the design search);
-    ``False``: the numpy form below, the reference.
+    (same results to rounding), but each start iterates on its own in the loop of
+    :func:`~delaystab.spectrum.deltakernels.newton_flat` (no per-step array
+    overhead, which dominates for the small batches of the design search), so the
+    cost follows the number of iterations each start needs, not the slowest
+    one's. :func:`delaystab.spectrum.reference.newton_polish_flat` is the numpy
+    form (a shrinking working set).
     """
     lam = np.array(lam0, dtype=complex)
     if dde.shape != lam.shape or lam.ndim != 1:
@@ -249,39 +248,14 @@ def newton_polish_flat(
             f"need a 1-D batch and one start per equation, got {dde.shape} and "
             f"{lam.shape}"
         )
-    if compiled:
-        root, res, conv, its = newton_flat(
-            *kernel_arrays(dde),
-            lam,
-            float(tol),
-            int(maxiter),
-            FLOOR_ULPS,
-        )
-        return PolishResult(root, res, conv, int(its))
-    failed = np.zeros(lam.shape, dtype=bool)
-    idx = np.arange(lam.size)
-    sub, cur = dde, lam.copy()
-    iterations = 0
-    for iterations in range(1, maxiter + 1):  # noqa: B007 - reported afterwards
-        if idx.size == 0:
-            break
-        step, floor = _newton_step(sub, cur)
-        bad = ~np.isfinite(step)
-        failed[idx[bad]] = True
-        cur = cur - np.where(bad, 0.0, step)
-        lam[idx] = cur
-        keep = ~bad & ~floor & ~(np.abs(step) <= tol * (1.0 + np.abs(cur)))
-        if not keep.all():
-            idx, cur, sub = idx[keep], cur[keep], sub[keep]
-        if idx.size == 0:
-            break
-    active = np.zeros(lam.shape, dtype=bool)
-    active[idx] = True
-    res = np.abs(characteristic(dde, lam))
-    converged = (
-        ~active & ~failed & np.isfinite(lam) & (res <= 1e-8 * term_scale(dde, lam))
+    root, res, conv, its = newton_flat(
+        *kernel_arrays(dde),
+        lam,
+        float(tol),
+        int(maxiter),
+        FLOOR_ULPS,
     )
-    return PolishResult(lam, res, converged, iterations)
+    return PolishResult(root, res, conv, int(its))
 
 
 def deflated_newton(

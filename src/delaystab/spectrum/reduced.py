@@ -73,6 +73,7 @@ done lazily, only for the candidates that can still be the rightmost root.
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 from functools import lru_cache
 
@@ -83,14 +84,18 @@ from ..model.dde import LinearDDE
 from .characteristic import FLOOR_ULPS, kernel_arrays, newton_polish_flat
 from .galerkin import CHUNK, DEFAULT_MODES, GalerkinOperator, galerkin_operator
 from .native import hessenberg_eigenvalues, merge_top, polish_select, upper_top
-from .roots import RightmostResult, choose_rightmost, resolve_clusters, top_upper
+from .roots import RightmostResult, choose_rightmost, resolve_clusters
 
 __all__ = [
     "ReducedOperator",
     "galerkin_candidates",
+    "polish_candidates",
+    "polish_lazy",
     "reduced_eigenvalues",
     "reduced_operator",
     "rightmost_fast",
+    "rightmost_reduced",
+    "select_candidates",
 ]
 
 
@@ -186,7 +191,7 @@ class ReducedOperator:
     def eigenvalues(self, dde: LinearDDE) -> np.ndarray:
         """The eigenvalues of every :math:`T` of a flat batch, shape (m, N + 1).
 
-        From the similar upper Hessenberg matrices by the compiled QR iteration
+        From the similar upper Hessenberg matrices by the QR iteration
         (:func:`~delaystab.spectrum.hqrkernels.hessenberg_eigenvalues`; their
         order is not LAPACK's); a matrix on which it does not converge is solved
         by :func:`numpy.linalg.eigvals` (the reference).
@@ -252,7 +257,7 @@ def reduced_eigenvalues(dde: LinearDDE, modes: int = DEFAULT_MODES) -> np.ndarra
     The same set as :func:`delaystab.spectrum.galerkin.galerkin_eigenvalues` (sorted by
     decreasing real part, shape batch + (2N,)), computed from the
     :math:`(N+1) \\times (N+1)` matrices :math:`T` plus the shared eigenvalues of
-    :math:`\\tilde B`. For tests and diagnostics; :func:`rightmost_fast` only keeps
+    :math:`\\tilde B`. For tests and diagnostics; :func:`rightmost_reduced` only keeps
     the few rightmost ones.
     """
     red = reduced_operator(dde.delays, modes)
@@ -269,100 +274,81 @@ def reduced_eigenvalues(dde: LinearDDE, modes: int = DEFAULT_MODES) -> np.ndarra
     return out.reshape((*dde.shape, 2 * red.modes))
 
 
-def galerkin_candidates(
-    dde: LinearDDE,
-    red: ReducedOperator,
-    k: int,
-    out: np.ndarray | None = None,
-    *,
-    compiled: bool = True,
-    eigensolver: str | None = None,
-) -> np.ndarray:
+def galerkin_candidates(dde: LinearDDE, red: ReducedOperator, k: int) -> np.ndarray:
     """The ``k`` rightmost Galerkin eigenvalues with Im ≥ 0 of a (flat) batch.
 
     The same selection as the reference path (:func:`delaystab.spectrum.rightmost`
     on the eigenvalues of :math:`L`): the union of the eigenvalues of :math:`T` and
     the shared eigenvalues of :math:`\\tilde B`, decreasing real part, NaN padded.
-    ``compiled`` (default): the selection runs in
-    :mod:`~delaystab.spectrum.selectkernels`; ``False``: the numpy form below, the
-    reference (same result). ``eigensolver`` says where the eigenvalues of
-    :math:`T` come from: ``"hessenberg"`` (the default with ``compiled``), the
-    compiled QR iteration on the similar Hessenberg matrices
-    (:meth:`ReducedOperator.eigenvalues`), or ``"lapack"`` (the default without),
-    :func:`numpy.linalg.eigvals` of :math:`T`, the reference; the two agree to
-    rounding (``tests/unit/spectrum/test_hqrkernels.py``).
+    The eigenvalues of :math:`T` come from the QR iteration on the similar
+    Hessenberg matrices (:meth:`ReducedOperator.eigenvalues`), the selection from
+    :func:`select_candidates`. :func:`delaystab.spectrum.reference.
+    galerkin_candidates` (LAPACK and numpy) agrees to rounding
+    (``tests/unit/spectrum/test_hqrkernels.py``).
     """
-    solver = eigensolver or ("hessenberg" if compiled else "lapack")
-    if solver not in EIGENSOLVERS:
-        raise ValueError(f"eigensolver must be one of {EIGENSOLVERS}, got {solver!r}")
-    if solver == "hessenberg":
-        ev = red.eigenvalues(dde)
-    else:
-        ev = np.linalg.eigvals(red.assemble(dde, out=out))
-    if compiled:
-        return merge_top(upper_top(ev, k), fixed_top(red, k), k)
-    top = top_upper(ev, k)
-    fixed = top_upper(red.fixed, k)
-    return _merged(top, fixed, k)
+    return select_candidates(red.eigenvalues(dde), red, k)
 
 
-#: Values of ``eigensolver`` in :func:`galerkin_candidates`.
-EIGENSOLVERS = ("hessenberg", "lapack")
+def select_candidates(ev: np.ndarray, red: ReducedOperator, k: int) -> np.ndarray:
+    """The ``k`` rightmost of the eigenvalues ``ev`` of :math:`T` (Im ≥ 0) merged
+    with the shared eigenvalues of :math:`\\tilde B` (:func:`fixed_top`), in the
+    kernels of :mod:`~delaystab.spectrum.selectkernels`; the numpy form is
+    :func:`delaystab.spectrum.reference.select_candidates` (identical results)."""
+    return merge_top(upper_top(ev, k), fixed_top(red, k), k)
 
 
 @lru_cache(maxsize=256)
 def fixed_top(red: ReducedOperator, k: int) -> np.ndarray:
     """The ``k`` rightmost eigenvalues of :math:`\\tilde B` with Im ≥ 0 (NaN
-    padded), as the compiled selection takes them; the same for every batch."""
+    padded), as the selection kernels take them; the same for every batch."""
     top = upper_top(red.fixed[None, :], k)[0]
     top.setflags(write=False)
     return top
 
 
-def _merged(top: np.ndarray, fixed: np.ndarray, k: int) -> np.ndarray:
-    """The ``k`` entries of largest real part of each row of ``top`` followed by
-    the shared ``fixed`` (stable order; non-finite real parts last)."""
-    both = np.concatenate(
-        [top, np.broadcast_to(fixed, (*top.shape[:-1], fixed.size))], axis=-1
+def polish_candidates(part: LinearDDE, gal: np.ndarray, k: int, rtol: float):
+    """Lazy Newton polish of the candidates ``gal`` (m, ncand) of a flat chunk,
+    and the choice of the rightmost root.
+
+    The rules are :func:`polish_lazy`'s. For ``k = 1`` the polish and the choice
+    run in :func:`~delaystab.spectrum.selectkernels.polish_select`, and only the
+    points with a possible root cluster go through :func:`polish_lazy` (which
+    applies the cluster rules); for ``k > 1`` :func:`polish_lazy` runs everywhere.
+    Returns ``(roots, residual, root, flagged)``.
+    """
+    if k != 1:
+        return polish_lazy(part, gal, k, rtol)
+    best, residual, root, flagged, cluster = polish_select(
+        np.ascontiguousarray(gal, dtype=complex),
+        *kernel_arrays(part),
+        float(rtol),
+        1e-13,
+        60,
+        FLOOR_ULPS,
     )
-    key = np.where(np.isfinite(both.real), -both.real, np.inf)
-    order = np.argsort(key, axis=-1, kind="stable")[..., :k]
-    return np.take_along_axis(both, order, axis=-1)
+    rows = np.flatnonzero(cluster)
+    if rows.size:
+        again = polish_lazy(part[rows], gal[rows], 1, rtol)
+        best[rows], residual[rows], root[rows], flagged[rows] = (
+            again[0][:, 0],
+            *again[1:],
+        )
+    return best[:, None], residual, root, flagged
 
 
-def _polish_chunk(
-    part: LinearDDE, gal: np.ndarray, k: int, rtol: float, *, compiled: bool = True
-):
-    """Lazy Newton polish of the candidates ``gal`` (m, ncand) of a flat chunk.
+def polish_lazy(part: LinearDDE, gal: np.ndarray, k: int, rtol: float):
+    """Lazy Newton polish of the candidates ``gal`` (m, ncand), in numpy.
 
     The first candidate is polished everywhere. Another candidate ``j`` is polished
     only where it could still be chosen: the first one did not survive, or the
     polished root it could reach (within ``rtol * (1 + |λ_j|)`` of ``λ_j``, the
     validity test) could lie to the right of the first one's. With ``k > 1`` all
-    candidates are polished (their roots are reported).
-
-    ``compiled`` (default) and ``k = 1``: the polish and the choice run in
-    :func:`~delaystab.spectrum.selectkernels.polish_select`, and only the points
-    with a possible root cluster go through the numpy form (which applies the
-    cluster rules); ``False``: the numpy form everywhere, the reference.
+    candidates are polished (their roots are reported). Then
+    :func:`~delaystab.spectrum.roots.choose_rightmost` and
+    :func:`~delaystab.spectrum.roots.resolve_clusters` decide. What
+    :func:`polish_candidates` runs for ``k > 1`` and for possible clusters, and,
+    applied to every point, its reference.
     """
-    if compiled and k == 1:
-        best, residual, root, flagged, cluster = polish_select(
-            np.ascontiguousarray(gal, dtype=complex),
-            *kernel_arrays(part),
-            float(rtol),
-            1e-13,
-            60,
-            FLOOR_ULPS,
-        )
-        rows = np.flatnonzero(cluster)
-        if rows.size:
-            again = _polish_chunk(part[rows], gal[rows], 1, rtol, compiled=False)
-            best[rows], residual[rows], root[rows], flagged[rows] = (
-                again[0][:, 0],
-                *again[1:],
-            )
-        return best[:, None], residual, root, flagged
     pol_root = np.full(gal.shape, np.nan + 0j)
     pol_res = np.full(gal.shape, np.inf)
     pol_conv = np.zeros(gal.shape, bool)
@@ -396,7 +382,7 @@ def _polish_chunk(
     return resolve_clusters(part, *args, choose_rightmost(*args))
 
 
-def rightmost_fast(
+def rightmost_reduced(
     dde: LinearDDE,
     modes: int = DEFAULT_MODES,
     *,
@@ -441,7 +427,9 @@ def rightmost_fast(
             residual[sl] = np.nan
             root[sl] = g[:, 0]
             continue
-        roots[sl], residual[sl], root[sl], flagged[sl] = _polish_chunk(part, g, k, rtol)
+        roots[sl], residual[sl], root[sl], flagged[sl] = polish_candidates(
+            part, g, k, rtol
+        )
     shape = dde.shape
     return RightmostResult(
         gal.reshape((*shape, k)),
@@ -452,3 +440,15 @@ def rightmost_fast(
         essential,
         modes,
     )
+
+
+def rightmost_fast(*args, **kwargs) -> RightmostResult:
+    """Deprecated name of :func:`rightmost_reduced` (``method="reduced"``; the
+    ``"fast"`` method is the tracking engine of :mod:`delaystab.spectrum.track`)."""
+    warnings.warn(
+        "delaystab.spectrum.reduced.rightmost_fast is deprecated: it is "
+        "rightmost_reduced (method='reduced'); method='fast' is the tracking engine",
+        DeprecationWarning,
+        stacklevel=2,
+    )
+    return rightmost_reduced(*args, **kwargs)

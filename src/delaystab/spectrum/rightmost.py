@@ -11,12 +11,16 @@ The pipeline per chunk of equations is
    near its Galerkin start; flag the equation where the rightmost Galerkin eigenvalue
    did not survive (a spurious root, Kandala et al. 2020) or polishing failed.
 
-Step 2 has two interchangeable implementations (``rightmost(..., method=...)``):
-``"eig"``, the reference, takes the eigenvalues of the full :math:`2N \\times 2N`
-matrices; ``"fast"`` (the default, :mod:`delaystab.spectrum.reduced`) gets the same
-eigenvalues from :math:`(N+1) \\times (N+1)` matrices plus :math:`N - 1` eigenvalues
-that all matrices of the same delays share, and polishes only the candidates that
-can still be chosen.
+Steps 1-2 have three interchangeable implementations (``rightmost(...,
+method=...)``), named by the engine that runs: ``"eig"``, the reference, takes the
+eigenvalues of the full :math:`2N \\times 2N` matrices; ``"reduced"``
+(:func:`~delaystab.spectrum.reduced.rightmost_reduced`) gets the same eigenvalues
+from :math:`(N+1) \\times (N+1)` matrices plus :math:`N - 1` eigenvalues that all
+matrices of the same delays share, and polishes only the candidates that can still
+be chosen; ``"fast"`` (the default) is the tracking engine
+(:func:`~delaystab.spectrum.track.rightmost_track`), which follows the rightmost
+eigenvalues along the grid and certifies them, and hands every point it cannot
+certify to the reduced engine.
 
 For neutral equations the essential spectrum (:meth:`LinearDDE.essential_abscissa`)
 also bounds the spectral abscissa: with :math:`|A| \\ge 1` the equation is reported
@@ -31,8 +35,9 @@ import numpy as np
 
 from ..model.dde import LinearDDE
 from .characteristic import newton_polish_flat
-from .galerkin import DEFAULT_MODES, galerkin_eigenvalues, galerkin_operator
-from .reduced import rightmost_fast
+from .galerkin import DEFAULT_MODES, galerkin_eigenvalues
+from .reduced import rightmost_reduced
+from .reference import rightmost_loop
 from .rootcount import count_roots_right_of
 from .roots import RightmostResult, choose_rightmost, resolve_clusters, upper_half
 from .track import rightmost_track
@@ -101,7 +106,7 @@ def rightmost(
             dde, modes, k=k, polish=polish, candidates=candidates, rtol=rtol
         )
     if method == "reduced":
-        return rightmost_fast(
+        return rightmost_reduced(
             dde, modes, k=k, polish=polish, candidates=candidates, rtol=rtol
         )
     if k < 1:
@@ -146,23 +151,6 @@ def _polish_each(dde: LinearDDE, starts: np.ndarray):
         pr.residual.reshape(shape),
         pr.converged.reshape(shape),
     )
-
-
-def rightmost_loop(dde: LinearDDE, modes: int = DEFAULT_MODES) -> np.ndarray:
-    """Reference: the rightmost Galerkin eigenvalue, one equation at a time.
-
-    A plain per-point loop (assemble, :func:`numpy.linalg.eigvals`, take the
-    eigenvalue of largest real part with Im ≥ 0); kept as the slow but obviously
-    right reference for tests and benchmarks.
-    """
-    flat = dde.ravel()
-    op = galerkin_operator(dde.delays, modes)
-    out = np.empty(flat.size, dtype=complex)
-    for i in range(flat.size):
-        ev = np.linalg.eigvals(op.assemble(flat[i]))
-        ev = ev[ev.imag >= 0]
-        out[i] = ev[np.argmax(ev.real)]
-    return out.reshape(dde.shape)
 
 
 def missed_roots(

@@ -15,7 +15,7 @@ eigenvalues there) and looks for the missing members by deflated Newton.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -62,6 +62,10 @@ class RightmostResult:
         Upper bound of the essential spectrum (``-inf`` for retarded equations).
     modes : int
         Galerkin order N.
+    certified : bool ndarray, batch, or None
+        Where the tracking engine (``method="fast"``,
+        :func:`~delaystab.spectrum.track.rightmost_track`) certified the root
+        without an eigensolve; ``None`` from the engines that do not track.
     """
 
     galerkin: np.ndarray
@@ -71,6 +75,7 @@ class RightmostResult:
     flagged: np.ndarray
     essential: np.ndarray
     modes: int
+    certified: np.ndarray | None = field(default=None, repr=False)
 
     @property
     def spectral_abscissa(self) -> np.ndarray:

@@ -93,7 +93,7 @@ def _finite(z):
 
 @numba.njit(**_JIT)
 def polish_select(gal, c0, c1, P, D, A, taus, rtol, tol, maxiter, floor_ulps):
-    """The lazy polish and the choice of ``_polish_chunk`` for ``k = 1``.
+    """The lazy polish and the choice of ``reduced.polish_lazy`` for ``k = 1``.
 
     Candidate 0 is polished where finite; candidate ``j > 0`` where it is finite
     and ``Re λ_j + rtol (1 + |λ_j|)`` exceeds the real part of the valid first

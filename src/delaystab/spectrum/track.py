@@ -19,7 +19,7 @@ Then every Galerkin eigenvalue that the reference selection could still choose
 |\lambda_G|) > \alpha`, and :math:`|\lambda_G| \le R`) is known: the tracked ones,
 plus the eigenvalues of :math:`\tilde B` that every matrix shares. They go through
 the same Newton polish on the exact :math:`\Delta` and the same selection
-(:func:`~delaystab.spectrum.reduced._polish_chunk`), so the result is the
+(:func:`~delaystab.spectrum.reduced.polish_candidates`), so the result is the
 reference's. Points that fail a certificate, or whose top candidate is spurious
 (``flagged``: the reference then polishes candidates the tracking does not know),
 are computed by the reduced eigensolve; so is everything that is not a batch of at
@@ -28,33 +28,24 @@ least :data:`MIN_POINTS` equations.
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 
 from ..model.dde import LinearDDE
 from .charpoly import charpoly, poly_basis
 from .galerkin import CHUNK, DEFAULT_MODES
 from .native import band_certificate, merge_top, track_sweep
-from .reduced import _polish_chunk, fixed_top, rightmost_fast
+from .reduced import fixed_top, polish_candidates, rightmost_reduced
 from .roots import RightmostResult, top_upper
 
-__all__ = ["MIN_POINTS", "TRACKED", "TrackStats", "rightmost_track"]
+__all__ = ["MIN_POINTS", "TRACKED", "rightmost_track"]
 
 #: Smaller batches go straight to the reduced eigensolve.
 MIN_POINTS = 64
 
 #: How many of the rightmost eigenvalues of T (one per conjugate pair) are tracked.
 TRACKED = 4
-
-
-class TrackStats:
-    """Counts of the last :func:`rightmost_track` call (for benchmarks, tests)."""
-
-    points = 0
-    certified = 0
-
-    @classmethod
-    def record(cls, points: int, certified: int) -> None:
-        cls.points, cls.certified = points, certified
 
 
 def _eig_top(red, part: LinearDDE, k: int) -> np.ndarray:
@@ -88,16 +79,18 @@ def rightmost_track(
     """Rightmost roots of a batch by tracking along the grid (see module docstring).
 
     Same parameters, result and semantics as
-    :func:`~delaystab.spectrum.reduced.rightmost_fast`, to which it hands every
+    :func:`~delaystab.spectrum.reduced.rightmost_reduced`, to which it hands every
     point it cannot certify (and everything for ``k > 1``, ``polish=False`` or a
     batch of fewer than :data:`MIN_POINTS` equations). The batch's last axis is the
     grid's rows: consecutive points along it, and the starts of consecutive rows,
-    should be neighbours.
+    should be neighbours. The result's ``certified`` says which points the
+    tracking certified (the others went through the reduced eigensolve).
     """
     if k != 1 or not polish or dde.size < MIN_POINTS:
-        return rightmost_fast(
+        res = rightmost_reduced(
             dde, modes, k=k, polish=polish, candidates=candidates, rtol=rtol
         )
+        return replace(res, certified=np.zeros(dde.shape, dtype=bool))
     ncand = max(k, candidates)
     basis = poly_basis(dde.delays, modes)
     red = basis.reduced
@@ -140,7 +133,7 @@ def rightmost_track(
         idx = good[start : start + CHUNK]
         g = _candidates(tracked[idx], red, ncand)
         gal[idx] = g[:, :1]
-        roots[idx], residual[idx], root[idx], flagged[idx] = _polish_chunk(
+        roots[idx], residual[idx], root[idx], flagged[idx] = polish_candidates(
             flat[idx], g, 1, rtol
         )
     certified = ok & ~flagged
@@ -156,10 +149,9 @@ def rightmost_track(
         idx = rest[start : start + CHUNK]
         g = _candidates(exact[idx], red, ncand)  # = the reduced path's
         gal[idx] = g[:, :1]
-        roots[idx], residual[idx], root[idx], flagged[idx] = _polish_chunk(
+        roots[idx], residual[idx], root[idx], flagged[idx] = polish_candidates(
             flat[idx], g, 1, rtol
         )
-    TrackStats.record(m, int(certified.sum()))
     shape = dde.shape
     return RightmostResult(
         gal.reshape((*shape, 1)),
@@ -169,4 +161,5 @@ def rightmost_track(
         flagged.reshape(shape),
         dde.essential_abscissa(),
         modes,
+        certified.reshape(shape),
     )

@@ -5,15 +5,14 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from delaystab.design import reference
 from delaystab.design.kernels import real_pair_trace
-from delaystab.design.multiple import ActiveSet, _equations, _equations_numpy
+from delaystab.design.multiple import ActiveSet, _equations
 from delaystab.design.structure import (
     derivatives,
-    derivatives_numpy,
     exo_plane,
     scan_roots,
 )
-from delaystab.design.valley import real_pair_point
 from delaystab.model.dde import LinearDDE
 from delaystab.spectrum.characteristic import (
     characteristic,
@@ -63,7 +62,7 @@ def test_compiled_derivatives_equal_the_numpy_form(order, rng):
     dde = LinearDDE(3.0, -0.4, (0.2, 0.07), P=[5.0, -2.0], D=[1.5, 0.7], A=[0.3, -0.2])
     lam = (rng.uniform(-3, 1, 8) + 1j * rng.uniform(-40, 40, 8)).reshape(2, 4)
     got = derivatives(dde, lam, order)
-    want = derivatives_numpy(dde, lam, order)
+    want = reference.derivatives(dde, lam, order)
     assert got.shape == want.shape == (order + 1, 2, 4)
     np.testing.assert_allclose(got, want, rtol=1e-13, atol=1e-13)
 
@@ -80,7 +79,7 @@ def test_real_pair_trace_equals_the_numpy_continuation():
     assert n > 3
     omega = 8.0
     for i in range(n):
-        p = real_pair_point(plane, float(sigmas[i]), omega)
+        p = reference.real_pair_point(plane, float(sigmas[i]), omega)
         assert p is not None
         omega = p[0]
         kpe, kde = plane.axes.to_user(x[i], y[i])
@@ -90,11 +89,11 @@ def test_real_pair_trace_equals_the_numpy_continuation():
         d = plane.derivatives(float(kpe), float(kde), lam, 0)[0]
         assert np.all(np.abs(d) < 1e-8 * (1 + abs(kpe) + abs(kde)))
     if n < sigmas.size:  # where the trace stops, the numpy form fails too
-        assert real_pair_point(plane, float(sigmas[n]), omega) is None
+        assert reference.real_pair_point(plane, float(sigmas[n]), omega) is None
 
 
 def test_compiled_active_set_residuals_equal_the_numpy_form():
-    """``multiple._equations`` (one kernel call) against ``_equations_numpy``
+    """``multiple._equations`` (one kernel call) against ``reference.equations``
     (built from ``ExoPlane.derivatives``), element by element, for every kind of
     active set the solves use."""
     rng = np.random.default_rng(5)
@@ -113,7 +112,7 @@ def test_compiled_active_set_residuals_equal_the_numpy_form():
             omegas = tuple(rng.uniform(0.1, 10.0, len(s.pairs)))
             args = (rng.uniform(0, 1500), rng.uniform(0, 300), rng.uniform(-3, 0.5))
             a = _equations(plane, *args, omegas, s)
-            b = _equations_numpy(plane, *args, omegas, s)
+            b = reference.equations(plane, *args, omegas, s)
             assert a.shape == (s.real + 2 * sum(s.pairs),)
             np.testing.assert_array_equal(a, b)
 

@@ -6,8 +6,9 @@ import numpy as np
 import pytest
 
 from delaystab.design.kernels import real_pair_trace
+from delaystab.design.reference import real_pair_point
 from delaystab.design.structure import exo_plane
-from delaystab.design.valley import real_pair_minimum, real_pair_point
+from delaystab.design.valley import real_pair_minimum
 from delaystab.model.paper import REFLEX_POINTS
 from delaystab.spectrum.characteristic import kernel_arrays
 from delaystab.spectrum.rightmost import rightmost

@@ -11,6 +11,7 @@ from delaystab.spectrum.characteristic import (
     newton_polish,
     newton_polish_flat,
 )
+from delaystab.spectrum.reference import newton_polish_flat as newton_polish_flat_numpy
 
 
 def test_characteristic_matches_the_notes_formula(rng):
@@ -50,7 +51,7 @@ def test_newton_finds_exact_roots_of_a_polynomial_case():
     assert res.converged.all()
 
 
-def test_compiled_flat_polish_is_the_numpy_iteration(rng):
+def test_flat_polish_is_the_numpy_iteration_of_the_reference(rng):
     """Same iterates to rounding, same convergence verdicts, same failures: random
     starts near and far from roots (many damped steps, some never converge), a
     start at a critical point (Δ' = 0: the step is not finite) and an equation
@@ -66,7 +67,7 @@ def test_compiled_flat_polish_is_the_numpy_iteration(rng):
     )
     lam0 = rng.normal(size=n) * 5 + 1j * np.abs(rng.normal(size=n)) * 30
     for maxiter in (60, 5):
-        a = newton_polish_flat(dde, lam0, maxiter=maxiter, compiled=False)
+        a = newton_polish_flat_numpy(dde, lam0, maxiter=maxiter)
         b = newton_polish_flat(dde, lam0, maxiter=maxiter)
         np.testing.assert_array_equal(a.converged, b.converged)
         assert a.converged.any() and not a.converged.all()
@@ -78,8 +79,8 @@ def test_compiled_flat_polish_is_the_numpy_iteration(rng):
         assert a.iterations == b.iterations
     # Δ(λ) = -λ² + 1 has Δ'(0) = 0: the first step is not finite, the start fails
     flat = LinearDDE(np.array([1.0, 1.0]), 0.0, (0.1,), P=np.zeros((2, 1)))
-    for compiled in (False, True):
-        r = newton_polish_flat(flat, np.array([0.0, 0.5 + 0j]), compiled=compiled)
+    for polish in (newton_polish_flat_numpy, newton_polish_flat):
+        r = polish(flat, np.array([0.0, 0.5 + 0j]))
         assert list(r.converged) == [False, True]
         assert r.root[1] == pytest.approx(1.0)
     three = LinearDDE(
@@ -91,7 +92,7 @@ def test_compiled_flat_polish_is_the_numpy_iteration(rng):
         A=rng.uniform(0, 0.3, (50, 3)),
     )
     z0 = rng.normal(size=50) + 1j * rng.uniform(0, 10, 50)
-    a = newton_polish_flat(three, z0, compiled=False)
+    a = newton_polish_flat_numpy(three, z0)
     b = newton_polish_flat(three, z0)
     np.testing.assert_array_equal(a.converged, b.converged)
     np.testing.assert_allclose(b.root[a.converged], a.root[a.converged], atol=1e-10)

@@ -38,7 +38,7 @@ from delaystab.spectrum.galerkin import galerkin_eigenvalues, galerkin_operator
 from delaystab.spectrum.reduced import (
     reduced_eigenvalues,
     reduced_operator,
-    rightmost_fast,
+    rightmost_reduced,
 )
 from delaystab.spectrum.rightmost import missed_roots, rightmost
 from delaystab.spectrum.rootcount import count_roots_right_of
@@ -416,7 +416,7 @@ def test_method_keyword():
     with pytest.raises(ValueError, match="method"):
         rightmost(dde, method="dense")
     with pytest.raises(ValueError, match="k must"):
-        rightmost_fast(dde, k=0)
+        rightmost_reduced(dde, k=0)
 
 
 def test_memory_is_bounded_by_the_chunk(monkeypatch):
@@ -424,7 +424,7 @@ def test_memory_is_bounded_by_the_chunk(monkeypatch):
     on the chunking."""
     kpe, kde = np.meshgrid(np.linspace(0, 1500, 40), np.linspace(0, 300, 30))
     dde = _p0(kpe, kde)
-    whole = rightmost_fast(dde)
+    whole = rightmost_reduced(dde)
     sizes = []
     eigenvalues = fastroots.hessenberg_eigenvalues
 
@@ -434,7 +434,7 @@ def test_memory_is_bounded_by_the_chunk(monkeypatch):
 
     monkeypatch.setattr(fastroots, "CHUNK", 97)
     monkeypatch.setattr(fastroots, "hessenberg_eigenvalues", spy)
-    chunked = rightmost_fast(dde)
+    chunked = rightmost_reduced(dde)
     assert max(sizes) <= 97 and sum(sizes) == dde.size
     np.testing.assert_allclose(chunked.root, whole.root, rtol=0, atol=1e-12)
     np.testing.assert_array_equal(chunked.flagged, whole.flagged)

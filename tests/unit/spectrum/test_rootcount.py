@@ -8,6 +8,10 @@ from delaystab.model.models import assisted_model, pendulum_pda, reflex_model
 from delaystab.spectrum.characteristic import (
     newton_polish,
 )
+from delaystab.spectrum.reference import count_roots_per_point
+from delaystab.spectrum.reference import (
+    count_roots_right_of as count_roots_right_of_numpy,
+)
 from delaystab.spectrum.rootcount import count_roots_right_of
 
 
@@ -46,21 +50,8 @@ def test_root_count_agrees_with_dense_newton_on_delay_equations():
     assert count_roots_right_of(dde, 0.0) == n_pairs
 
 
-def _count_per_point(dde, sigma):
-    """The per-point implementation (one equation at a time), as reference."""
-    from delaystab.spectrum.rootcount import _count_one, _semicircle_radius
-
-    flat = dde.ravel()
-    R, _ = _semicircle_radius(flat, sigma)
-    out = np.full(flat.size, -1)
-    taus = np.asarray(dde.delays)
-    for i in np.flatnonzero(np.isfinite(R)):
-        out[i] = _count_one(flat[i], sigma, float(R[i]), taus, 0.05, 40)
-    return out.reshape(dde.shape)
-
-
 def test_vectorized_root_count_equals_the_per_point_count(rng, monkeypatch):
-    import delaystab.spectrum.rootcount as ch
+    from delaystab.spectrum import reference
 
     kpe = rng.uniform(0, 3000, 150)
     kde = rng.uniform(0, 500, 150)
@@ -74,21 +65,21 @@ def test_vectorized_root_count_equals_the_per_point_count(rng, monkeypatch):
     ]
     for dde in batches:
         for sigma in (0.0, -1.5, 1.0):
-            expected = _count_per_point(dde, sigma)
+            expected = count_roots_per_point(dde, sigma)
             np.testing.assert_array_equal(count_roots_right_of(dde, sigma), expected)
             np.testing.assert_array_equal(
-                count_roots_right_of(dde, sigma, compiled=False), expected
+                count_roots_right_of_numpy(dde, sigma), expected
             )
     # blocks of a few samples (numpy path) give the same counts
-    monkeypatch.setattr(ch, "COUNT_BLOCK", 1000)
+    monkeypatch.setattr(reference, "COUNT_BLOCK", 1000)
     dde = batches[0]
     np.testing.assert_array_equal(
-        count_roots_right_of(dde, 0.0, compiled=False), _count_per_point(dde, 0.0)
+        count_roots_right_of_numpy(dde, 0.0), count_roots_per_point(dde, 0.0)
     )
     assert count_roots_right_of(dde[:0], 0.0).shape == (0,)
 
 
-def test_compiled_and_numpy_counts_agree_on_a_large_random_batch(rng):
+def test_kernel_and_numpy_counts_agree_on_a_large_random_batch(rng):
     """The kernel walks the same samples with the same rules as the numpy blocks:
     the same count everywhere, over the paper's gain ranges, both delays short and
     long, on lines left and right of the roots (many refinements, some -1)."""
@@ -101,6 +92,6 @@ def test_compiled_and_numpy_counts_agree_on_a_large_random_batch(rng):
         for sigma in (0.0, -2.0, 0.7):
             sh = dde.shifted(np.full(n, sigma))
             a = count_roots_right_of(sh)
-            b = count_roots_right_of(sh, compiled=False)
+            b = count_roots_right_of_numpy(sh)
             np.testing.assert_array_equal(a, b)
             assert np.unique(a).size > 1 or sigma > 0

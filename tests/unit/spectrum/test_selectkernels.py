@@ -1,9 +1,10 @@
-"""The compiled selection and lazy polish against their numpy forms, element by element.
+"""The kernel selection and lazy polish against their numpy forms, element by element.
 
 The kernels of :mod:`delaystab.spectrum.selectkernels` must give exactly what the
-numpy forms (``compiled=False``) give: same candidates in the same order, same
-polished roots, residuals and flags, including the points that the cluster rules
-decide (handed back to the numpy form) and candidates that are NaN.
+numpy forms of :mod:`delaystab.spectrum.reference` give: same candidates in the
+same order, same polished roots, residuals and flags, including the points that
+the cluster rules decide (handed back to the numpy form) and candidates that are
+NaN.
 """
 
 from __future__ import annotations
@@ -13,12 +14,12 @@ import pytest
 
 from delaystab.model.models import assisted_model
 from delaystab.model.paper import TAU_B_RANGE, TAU_E_RANGE
-from delaystab.spectrum import reduced
+from delaystab.spectrum import reduced, reference
 from delaystab.spectrum.reduced import (
-    _merged,
-    _polish_chunk,
     galerkin_candidates,
+    polish_candidates,
     reduced_operator,
+    select_candidates,
 )
 from delaystab.spectrum.rightmost import rightmost
 from delaystab.spectrum.roots import top_upper
@@ -49,9 +50,11 @@ def _batches(seed: int, n: int):
 def test_candidates_equal_the_numpy_selection(ncand):
     for dde in _batches(5, 25):
         red = reduced_operator(dde.delays, 14)
-        a = galerkin_candidates(dde, red, ncand, eigensolver="lapack")
-        b = galerkin_candidates(dde, red, ncand, compiled=False)
+        ev = np.linalg.eigvals(red.assemble(dde))
+        a = select_candidates(ev, red, ncand)
+        b = reference.select_candidates(ev, red, ncand)
         np.testing.assert_array_equal(a, b)
+        np.testing.assert_array_equal(b, reference.galerkin_candidates(dde, red, ncand))
 
 
 def test_selection_rules_on_ties_nan_and_infinities():
@@ -64,7 +67,8 @@ def test_selection_rules_on_ties_nan_and_infinities():
         np.testing.assert_array_equal(upper_top(ev, k), top_upper(ev, k))
         fixed = top_upper(ev[0], k)
         np.testing.assert_array_equal(
-            merge_top(top_upper(ev, k), fixed, k), _merged(top_upper(ev, k), fixed, k)
+            merge_top(top_upper(ev, k), fixed, k),
+            reference.merged(top_upper(ev, k), fixed, k),
         )
 
 
@@ -75,8 +79,8 @@ def test_polish_equals_the_numpy_form_on_random_batches(ncand):
         red = reduced_operator(dde.delays, 14)
         gal = galerkin_candidates(dde, red, ncand)
         _assert_identical(
-            _polish_chunk(dde, gal, 1, 1e-2),
-            _polish_chunk(dde, gal, 1, 1e-2, compiled=False),
+            polish_candidates(dde, gal, 1, 1e-2),
+            reference.polish_candidates(dde, gal, 1, 1e-2),
         )
         n += dde.size
     assert n > 3000
@@ -91,8 +95,8 @@ def test_polish_with_missing_and_spurious_candidates():
     gal[:40, 0] = np.nan
     gal[40:80, 0] += 5.0 + 3.0j  # spurious first candidate
     gal[80:100] = np.nan  # none at all
-    a = _polish_chunk(dde, gal, 1, 1e-2)
-    _assert_identical(a, _polish_chunk(dde, gal, 1, 1e-2, compiled=False))
+    a = polish_candidates(dde, gal, 1, 1e-2)
+    _assert_identical(a, reference.polish_candidates(dde, gal, 1, 1e-2))
     assert a[3][40:100].all()  # flagged
     assert np.isinf(a[1][80:100]).all()
 
@@ -110,16 +114,16 @@ def test_cluster_points_are_decided_by_the_numpy_rules(monkeypatch):
     )
     assert cluster.tolist() == [True, False]
     calls = []
-    numpy_form = reduced._polish_chunk
+    numpy_form = reduced.polish_lazy
 
-    def spy(part, g, k, rtol, *, compiled=True):
-        calls.append((part.size, compiled))
-        return numpy_form(part, g, k, rtol, compiled=compiled)
+    def spy(part, g, k, rtol):
+        calls.append(part.size)
+        return numpy_form(part, g, k, rtol)
 
-    monkeypatch.setattr(reduced, "_polish_chunk", spy)
-    a = spy(dde, gal, 1, 1e-2)
-    assert calls == [(2, True), (1, False)]  # only the cluster point again
-    _assert_identical(a, numpy_form(dde, gal, 1, 1e-2, compiled=False))
+    monkeypatch.setattr(reduced, "polish_lazy", spy)
+    a = polish_candidates(dde, gal, 1, 1e-2)
+    assert calls == [1]  # only the cluster point goes through the numpy form
+    _assert_identical(a, reference.polish_candidates(dde, gal, 1, 1e-2))
     ref = rightmost(dde[:1], method="eig")  # the rightmost member
     assert abs(a[2][0] - ref.root[0]) < 1e-7 and not a[3][0]
 
@@ -127,9 +131,9 @@ def test_cluster_points_are_decided_by_the_numpy_rules(monkeypatch):
 def test_neutral_equations_with_three_delays():
     dde = neutral_three_delay_batch(150)
     red = reduced_operator(dde.delays, 10)
-    gal = galerkin_candidates(dde, red, 4, eigensolver="lapack")
-    np.testing.assert_array_equal(gal, galerkin_candidates(dde, red, 4, compiled=False))
+    gal = select_candidates(np.linalg.eigvals(red.assemble(dde)), red, 4)
+    np.testing.assert_array_equal(gal, reference.galerkin_candidates(dde, red, 4))
     _assert_identical(
-        _polish_chunk(dde, gal, 1, 1e-2),
-        _polish_chunk(dde, gal, 1, 1e-2, compiled=False),
+        polish_candidates(dde, gal, 1, 1e-2),
+        reference.polish_candidates(dde, gal, 1, 1e-2),
     )

@@ -22,7 +22,6 @@ from delaystab.spectrum.rightmost import rightmost
 from delaystab.spectrum.track import (
     MIN_POINTS,
     TRACKED,
-    TrackStats,
     _eig_top,
     _radius,
 )
@@ -66,10 +65,10 @@ PANELS = [
 def test_charts_of_figs_4_to_6_equal_the_reference(name, tau_b, tau_e):
     dde = _grid(REFLEX_POINTS[name], tau_b, tau_e, 61)
     fast = rightmost(dde, method="fast")
-    assert TrackStats.points == dde.size
+    assert fast.certified.shape == dde.shape
     # the tracking path is used wherever the top candidate is not spurious (where
     # it is, the reference polishes candidates that only an eigensolve knows)
-    assert TrackStats.certified >= 0.98 * np.sum(~fast.flagged)
+    assert fast.certified.sum() >= 0.98 * np.sum(~fast.flagged)
     _same(fast, rightmost(dde, method="eig"))
 
 
@@ -90,7 +89,7 @@ def test_a_root_entering_the_band_is_picked_up_by_a_reseed():
     assert 0 < reseeded < 0.05 * flat.size
     assert ok.mean() >= 0.98
     fast = rightmost(dde, method="fast")
-    assert TrackStats.certified >= 0.98 * np.sum(~fast.flagged)
+    assert fast.certified.sum() >= 0.98 * np.sum(~fast.flagged)
     _same(fast, rightmost(dde, method="eig"))
 
 
@@ -98,7 +97,7 @@ def test_a_path_through_the_plane_is_tracked_as_one_row():
     t = np.linspace(0.0, 1.0, 400)
     dde = assisted_model(2.13, 0.69, 0.2, 1500 * t, 300 * np.sin(3 * t), 0.1)
     fast = rightmost(dde, method="fast")
-    assert TrackStats.certified >= 0.95 * dde.size
+    assert fast.certified.sum() >= 0.95 * dde.size
     _same(fast, rightmost(dde, method="eig"))
 
 
@@ -114,7 +113,7 @@ def test_what_it_cannot_certify_goes_to_the_reduced_eigensolve():
         0.055,
     )
     fast = rightmost(dde, method="fast")
-    assert TrackStats.certified < TrackStats.points
+    assert fast.certified.sum() < dde.size
     _same(fast, rightmost(dde, method="eig"))
     small = dde[: MIN_POINTS - 1]
     _same(rightmost(small, method="fast"), rightmost(small, method="eig"))
