@@ -1,4 +1,8 @@
-"""Benchmarks that print figures (not timed tests)."""
+"""The benchmark functions behind the ``bench*`` commands (timings, not tests).
+
+They time the package's public functions from outside; nothing in the numerical
+layers keeps counts or clocks for them.
+"""
 
 from __future__ import annotations
 
@@ -8,18 +12,18 @@ from collections.abc import Callable
 import numpy as np
 from threadpoolctl import threadpool_limits
 
-from .design.margins import margins
-from .design.optimum import optimal_gains
-from .geometry.grid_area import grid_area
-from .geometry.regions import exoskeleton_model, exoskeleton_region, stable_region
-from .geometry.tau_e_max import tau_e_max, tau_e_max_scan
-from .model.models import assisted_model
-from .model.paper import REFLEX_POINTS
-from .spectrum.galerkin import DEFAULT_MODES, galerkin_eigenvalues
-from .spectrum.rightmost import METHODS, rightmost, rightmost_loop
-from .spectrum.track import TrackStats
-from .timedomain.model import Gains, NonlinearModel
-from .timedomain.simulate import simulate
+from ..design.margins import margins
+from ..design.optimum import optimal_gains
+from ..geometry.grid_area import grid_area
+from ..geometry.regions import exoskeleton_model, exoskeleton_region, stable_region
+from ..geometry.tau_e_max import tau_e_max, tau_e_max_scan
+from ..model.models import assisted_model
+from ..model.paper import REFLEX_POINTS
+from ..spectrum.galerkin import DEFAULT_MODES, galerkin_eigenvalues
+from ..spectrum.reference import rightmost_loop
+from ..spectrum.rightmost import METHODS, rightmost
+from ..timedomain.model import Gains, NonlinearModel
+from ..timedomain.simulate import simulate
 
 __all__ = [
     "benchmark_area",
@@ -49,6 +53,7 @@ def _flat(res):
         res.flagged.reshape(-1),
         np.asarray(res.essential).reshape(-1),
         res.modes,
+        None if res.certified is None else res.certified.reshape(-1),
     )
 
 
@@ -80,8 +85,8 @@ def benchmark_chart(
       continuation along the grid's rows with Routh–Hurwitz certificates, the
       reduced eigensolve where a certificate fails), polish included;
     * ``loop``: the plain per-point loop of
-      :func:`~delaystab.spectrum.rightmost_loop` on ``loop_points`` points of the
-      grid (0 skips it).
+      :func:`~delaystab.spectrum.reference.rightmost_loop` on ``loop_points``
+      points of the grid (0 skips it).
 
     ``certified_fraction`` is the share of points the fast path certified (the
     rest went through the reduced eigensolve). Errors are of the fast path against
@@ -126,7 +131,7 @@ def benchmark_chart(
             "speedup_fast_over_reference": round(t_ref / t_fast, 2),
             "speedup_fast_over_eigvals_only": round(t_eig / t_fast, 2),
             "speedup_fast_over_reduced": round(t_red / t_fast, 2),
-            "certified_fraction": round(TrackStats.certified / TrackStats.points, 5),
+            "certified_fraction": round(float(np.mean(fast.certified)), 5),
         }
         if loop_points > 0:
             size = min(loop_points, npts)

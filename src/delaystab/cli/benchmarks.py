@@ -1,5 +1,6 @@
-"""Benchmark commands: ``bench`` (rightmost-root engines), ``bench-area``,
-``bench-sim`` (the time-domain simulator)."""
+"""Benchmark commands: ``bench`` (rightmost-root engines; ``--markdown``: one
+table of the main figures), ``bench-area``, ``bench-sim`` (the time-domain
+simulator), ``bench-design``. Thin entries over :mod:`delaystab.bench`."""
 
 from __future__ import annotations
 
@@ -14,8 +15,23 @@ __all__ = ["register"]
 # that the other commands of the CLI start without them.
 
 
+def _design_defaults() -> dict[str, float]:
+    return {
+        k: default(f"design.{k}")
+        for k in ("grid", "rounds", "starts", "tau_max", "gain_max")
+    }
+
+
 def _bench(args: argparse.Namespace) -> int:
+    if args.markdown:
+        if args.json:
+            raise SystemExit("bench: --markdown and --json exclude each other")
+        from ..bench.report import Context, markdown
+
+        print(markdown(Context(modes=args.modes, design=_design_defaults())), end="")
+        return 0
     from ..bench import benchmark_chart, benchmark_tau_e_max
+    from ..bench.report import kernel_form
 
     out = benchmark_chart(
         n=args.grid,
@@ -26,9 +42,7 @@ def _bench(args: argparse.Namespace) -> int:
     )
     if not args.skip_tau_e_max:
         out.update(benchmark_tau_e_max())
-    from ..spectrum.native import STATUS
-
-    out["kernels"] = "compiled (ahead of time)" if STATUS.compiled else "numba JIT"
+    out["kernels"] = kernel_form()
     width = max(len(k) for k in out)
     emit(args, out, "\n".join(f"{k:>{width}}: {v}" for k, v in out.items()))
     return 0
@@ -151,6 +165,14 @@ def register(sub) -> None:
         "--skip-tau-e-max",
         action="store_true",
         help="leave out the tau_e* timings (about 10 s)",
+    )
+    p.add_argument(
+        "--markdown",
+        action="store_true",
+        help="instead: ONE markdown table (what, measured, command) of the main "
+        "figures (tracking engine vs eigvals, exact area, tau_e*, design, margins, "
+        "simulator), headed by date, machine, version, commit and kernel form; "
+        "under a minute",
     )
     add_modes(p)
     add_json(p)
