@@ -6,14 +6,17 @@ combination of the chunk); the closed-form boundary of combination ``i`` in
 an (m, 2) array of (K_pe, K_de) in N·m/rad and N·m·s/rad with NaN rows between
 pieces. Metadata of every dataset comes from :mod:`~delaystab.store.registry`.
 
-With the design outputs on (issue 11) a chunk also holds, per combination, the
-optimum of :data:`DESIGN` (written only when given: files without them are the
-files of before, dataset for dataset).
+With the design outputs on, a chunk also holds, per combination, the optimum of
+:data:`DESIGN` (written only when given: files without them are the files of
+before, dataset for dataset). The datasets of one combination are the fields of
+:class:`ChunkRecord` and :class:`DesignRecord`: one definition, checked against
+the registry when this module is imported.
 """
 
 from __future__ import annotations
 
 from collections.abc import Collection, Mapping, Sequence
+from dataclasses import dataclass, field, fields
 from typing import Any
 
 import h5py
@@ -27,7 +30,10 @@ __all__ = [
     "ARRAYS",
     "CHUNK_FORMAT",
     "DESIGN",
+    "DESIGN_NUMERIC",
     "SCALARS",
+    "ChunkRecord",
+    "DesignRecord",
     "read_chunk",
     "write_chunk",
 ]
@@ -36,37 +42,115 @@ __all__ = [
 #: marker added).
 CHUNK_FORMAT = 2
 
-#: Per-combination scalars, in file order.
-SCALARS = (
-    "tau_b",
-    "tau_e",
-    "area",
-    "area_error",
-    "area_grid",
-    "empty",
-    "max_residual",
-    "mode_disagreement",
-    "flagged_points",
-    "unverified_points",
-)
+_SCALAR, _ARRAY = {"layout": "scalar"}, {"layout": "array"}
+
+
+@dataclass(frozen=True, eq=False)
+class ChunkRecord:
+    """The datasets of one combination in a chunk file (one field per variable of
+    the registry, :data:`~delaystab.store.registry.VARIABLES`).
+
+    The per-combination scalars come first, in file order (:data:`SCALARS`), then
+    the margin map and its axes (:data:`ARRAYS`, compressed in the file). The
+    study's result of one combination
+    (:class:`~delaystab.study.areamap.ComboResult`) extends it.
+
+    Attributes
+    ----------
+    tau_b, tau_e : float
+        The delays (s).
+    area, area_error, area_grid : float
+        Exact area, its error estimate and the margin map's grid area.
+    empty : bool
+        The stable set is empty.
+    max_residual, mode_disagreement : float
+        Numerical health of the margin map.
+    flagged_points, unverified_points : int
+        Points whose rightmost Galerkin eigenvalue was spurious; points whose root
+        the argument principle did not confirm.
+    Kpe, Kde : ndarray
+        The margin map's axes (N·m/rad, N·m·s/rad).
+    spectral_abscissa, frequency : ndarray
+        The margin map (1/s, rad/s).
+    """
+
+    tau_b: float = field(metadata=_SCALAR)
+    tau_e: float = field(metadata=_SCALAR)
+    area: float = field(metadata=_SCALAR)
+    area_error: float = field(metadata=_SCALAR)
+    area_grid: float = field(metadata=_SCALAR)
+    empty: bool = field(metadata=_SCALAR)
+    max_residual: float = field(metadata=_SCALAR)
+    mode_disagreement: float = field(metadata=_SCALAR)
+    flagged_points: int = field(metadata=_SCALAR)
+    unverified_points: int = field(metadata=_SCALAR)
+    Kpe: np.ndarray = field(metadata=_ARRAY, repr=False)
+    Kde: np.ndarray = field(metadata=_ARRAY, repr=False)
+    spectral_abscissa: np.ndarray = field(metadata=_ARRAY, repr=False)
+    frequency: np.ndarray = field(metadata=_ARRAY, repr=False)
+
+
+@dataclass(frozen=True)
+class DesignRecord:
+    """The design outputs of one combination (optional datasets of a chunk file,
+    in file order; one field per variable of the registry).
+
+    Attributes
+    ----------
+    Kpe_opt, Kde_opt : float
+        First-quadrant gains of smallest spectral abscissa (N·m/rad, N·m·s/rad).
+    alpha_opt : float
+        The spectral abscissa there (1/s).
+    kind : str
+        The kind of optimum (the roots sharing the rightmost real part).
+    verified : numpy.int8
+        1 where the argument principle confirmed α, else 0.
+    verified_margin : float
+        The smallest margin of that count (NaN: none decided).
+    equations_residual : float
+        Residual of the multiple-root equations solved (1/s², NaN: none).
+    tau_e_lower, tau_e_upper, tau_b_lower, tau_b_upper, gain_lower, gain_upper
+        The delay (s) and gain-factor margins there (NaN: the end of the searched
+        range, or no stable optimum).
+    """
+
+    Kpe_opt: float
+    Kde_opt: float
+    alpha_opt: float
+    kind: str
+    verified: np.int8
+    verified_margin: float
+    equations_residual: float
+    tau_e_lower: float
+    tau_e_upper: float
+    tau_b_lower: float
+    tau_b_upper: float
+    gain_lower: float
+    gain_upper: float
+
+
+def _layout(kind: str) -> tuple[str, ...]:
+    return tuple(f.name for f in fields(ChunkRecord) if f.metadata["layout"] == kind)
+
+
+#: Per-combination scalars, in file order (the scalar fields of
+#: :class:`ChunkRecord`).
+SCALARS = _layout("scalar")
 #: Per-combination arrays (the margin map and its axes), compressed.
-ARRAYS = ("Kpe", "Kde", "spectral_abscissa", "frequency")
-#: Per-combination results of the design (optional; ``kind`` is a string).
-DESIGN = (
-    "Kpe_opt",
-    "Kde_opt",
-    "alpha_opt",
-    "kind",
-    "verified",
-    "verified_margin",
-    "equations_residual",
-    "tau_e_lower",
-    "tau_e_upper",
-    "tau_b_lower",
-    "tau_b_upper",
-    "gain_lower",
-    "gain_upper",
-)
+ARRAYS = _layout("array")
+#: Per-combination results of the design (optional; ``kind`` is a string): the
+#: fields of :class:`DesignRecord`.
+DESIGN = tuple(f.name for f in fields(DesignRecord))
+#: The design's numeric fields (every field of :data:`DESIGN` but ``kind``).
+DESIGN_NUMERIC = tuple(n for n in DESIGN if n != "kind")
+
+_unregistered = [n for n in (*SCALARS, *ARRAYS, *DESIGN) if n not in VARIABLES]
+if _unregistered:  # pragma: no cover - a field without metadata is a coding error
+    raise ImportError(
+        "chunk fields without an entry in store.registry.VARIABLES: "
+        + ", ".join(_unregistered)
+    )
+
 #: Groups of per-combination polylines.
 POLYLINES = ("boundary", "outline")
 

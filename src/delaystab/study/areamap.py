@@ -33,7 +33,7 @@ from ..geometry.outline import boundary_polyline, padded_window, region_outline
 from ..geometry.regions import exoskeleton_region
 from ..model.models import BodyConstants, assisted_model
 from ..spectrum.rightmost import missed_roots, rightmost
-from ..store.chunks import ARRAYS, DESIGN, SCALARS
+from ..store.chunks import ARRAYS, DESIGN, SCALARS, ChunkRecord, DesignRecord
 from ..store.provenance import provenance_attrs
 from .design_point import DesignSettings, combination_design
 
@@ -47,26 +47,15 @@ __all__ = [
 
 
 @dataclass(frozen=True, eq=False)
-class ComboResult:
-    """Everything computed for one (gains, τ_b, τ_e) combination."""
+class ComboResult(ChunkRecord):
+    """Everything computed for one (gains, τ_b, τ_e) combination: the datasets of
+    its chunk-file entry (:class:`~delaystab.store.chunks.ChunkRecord`), its
+    polylines and, with the design on, its
+    :class:`~delaystab.store.chunks.DesignRecord`."""
 
-    tau_b: float
-    tau_e: float
-    area: float
-    area_error: float
-    area_grid: float
-    empty: bool
-    Kpe: np.ndarray
-    Kde: np.ndarray
-    spectral_abscissa: np.ndarray
-    frequency: np.ndarray
-    max_residual: float
-    mode_disagreement: float
-    flagged_points: int
-    unverified_points: int
     boundary: np.ndarray = field(repr=False)
     outline: np.ndarray = field(repr=False)
-    design: dict[str, Any] | None = field(default=None, repr=False)
+    design: DesignRecord | None = field(default=None, repr=False)
     #: CPU seconds of the design (0 without it); for the job's log, not written.
     design_seconds: float = 0.0
 
@@ -193,7 +182,10 @@ def chunk_fields(
     )
     if results and all(r.design is not None for r in results):
         fields.update(
-            {name: np.array([r.design[name] for r in results]) for name in DESIGN}
+            {
+                name: np.array([getattr(r.design, name) for r in results])
+                for name in DESIGN
+            }
         )
     polylines = {
         "boundary": [r.boundary for r in results],

@@ -18,7 +18,7 @@ from typing import Any
 import numpy as np
 import xarray as xr
 
-from ..store.chunks import DESIGN, read_chunk
+from ..store.chunks import DESIGN, DESIGN_NUMERIC, read_chunk
 from ..store.provenance import provenance_attrs
 from ..store.registry import attrs
 from .settings import DesignSettings
@@ -59,7 +59,7 @@ def design_dataset(
     names = list(gains)
     tb, te = np.asarray(tau_b, float), np.asarray(tau_e, float)
     shape = (len(names), tb.size, te.size)
-    data = {k: np.full(shape, np.nan) for k in DESIGN if k != "kind"}
+    data = {k: np.full(shape, np.nan) for k in DESIGN_NUMERIC}
     kind = np.full(shape, "", dtype=object)
     filled = np.zeros(shape, bool)
     for g, name in enumerate(names):
@@ -134,7 +134,7 @@ def design_rows(ds: xr.Dataset) -> list[list[Any]]:
     """One row per (gains, τ_b, τ_e) (:data:`DESIGN_HEADER`); empty cells: NaN
     (for margins: stable over the whole searched range, or no stable optimum)."""
     rows = []
-    values = {k: ds[k].values for k in DESIGN if k != "kind"}
+    values = {k: ds[k].values for k in DESIGN_NUMERIC}
     kpb, kdb = ds.Kpb.values, ds.Kdb.values
     for g, name in enumerate(ds.gains.values):
         for i, tb in enumerate(ds.tau_b.values):

@@ -7,13 +7,12 @@ Kept apart from :mod:`.design` so that an area-map job imports no file format.
 
 from __future__ import annotations
 
-from typing import Any
-
 import numpy as np
 
 from ..design.margins import margins
 from ..design.optimum import optimal_gains
 from ..model.models import BodyConstants
+from ..store.chunks import DesignRecord
 from .settings import DesignSettings
 
 __all__ = ["DesignSettings", "combination_design"]
@@ -33,8 +32,9 @@ def combination_design(
     settings: DesignSettings,
     constants: BodyConstants,
     modes: int,
-) -> dict[str, Any]:
-    """The :data:`~delaystab.store.chunks.DESIGN` fields of one combination.
+) -> DesignRecord:
+    """The design outputs of one combination (:class:`~delaystab.store.chunks.
+    DesignRecord`).
 
     ``margin_map`` is the area map's (K_pe axis, K_de axis, verified α); points
     outside the first quadrant are ignored. Margins are NaN where the optimum is
@@ -55,15 +55,6 @@ def combination_design(
         starts=settings.starts,
         start_map=(kpe, kde, np.where(inside, alpha, np.inf)),
     )
-    out: dict[str, Any] = {
-        "Kpe_opt": o.Kpe,
-        "Kde_opt": o.Kde,
-        "alpha_opt": o.spectral_abscissa,
-        "kind": o.kind,
-        "verified": np.int8(o.verified),
-        "verified_margin": _nan(o.verification.margin),
-        "equations_residual": o.equations_residual,
-    }
     names = ("tau_e", "tau_b", "gain")
     ends = {f"{n}_{e}": float("nan") for n in names for e in ("lower", "upper")}
     if o.stable:
@@ -81,5 +72,13 @@ def combination_design(
         for n in names:
             iv = getattr(m, n)
             ends[f"{n}_lower"], ends[f"{n}_upper"] = _nan(iv.lower), _nan(iv.upper)
-    out.update(ends)
-    return out
+    return DesignRecord(
+        Kpe_opt=o.Kpe,
+        Kde_opt=o.Kde,
+        alpha_opt=o.spectral_abscissa,
+        kind=o.kind,
+        verified=np.int8(o.verified),
+        verified_margin=_nan(o.verification.margin),
+        equations_residual=o.equations_residual,
+        **ends,
+    )

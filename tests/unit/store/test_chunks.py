@@ -97,3 +97,48 @@ def test_reading_some_fields_reads_only_those(tmp_path):
     assert some["attrs"] == whole["attrs"]
     with pytest.raises(ValueError, match=r"no such chunk field.*bogus"):
         read_chunk(path, fields=("area", "bogus"))
+
+
+def test_the_layout_is_the_typed_records_and_every_field_is_registered():
+    """One definition: the file's datasets are the fields of the records, in the
+    order of the files written so far, each with the registry's metadata."""
+    from dataclasses import fields
+
+    from delaystab.store.chunks import DESIGN_NUMERIC, ChunkRecord, DesignRecord
+    from delaystab.store.registry import VARIABLES
+    from delaystab.study.areamap import ComboResult
+
+    assert SCALARS == (
+        "tau_b",
+        "tau_e",
+        "area",
+        "area_error",
+        "area_grid",
+        "empty",
+        "max_residual",
+        "mode_disagreement",
+        "flagged_points",
+        "unverified_points",
+    )
+    assert ARRAYS == ("Kpe", "Kde", "spectral_abscissa", "frequency")
+    assert DESIGN == (
+        "Kpe_opt",
+        "Kde_opt",
+        "alpha_opt",
+        "kind",
+        "verified",
+        "verified_margin",
+        "equations_residual",
+        "tau_e_lower",
+        "tau_e_upper",
+        "tau_b_lower",
+        "tau_b_upper",
+        "gain_lower",
+        "gain_upper",
+    )
+    assert set(DESIGN) - set(DESIGN_NUMERIC) == {"kind"}
+    assert {f.name for f in fields(ChunkRecord)} == {*SCALARS, *ARRAYS}
+    assert {f.name for f in fields(DesignRecord)} == set(DESIGN)
+    for name in (*SCALARS, *ARRAYS, *DESIGN):
+        assert VARIABLES[name].long_name and VARIABLES[name].units
+    assert issubclass(ComboResult, ChunkRecord)

@@ -50,5 +50,5 @@ def test_pipeline_optimum_is_the_global_one(gains, i, j):
         design=_settings(),
     )
     ref = slow_optimum(pair, float(TAU_B[i]), float(TAU_E[j]), "first-quadrant")
-    assert r.design["alpha_opt"] <= ref + 1e-4, (r.design, ref)
-    assert r.design["verified"] == 1
+    assert r.design.alpha_opt <= ref + 1e-4, (r.design, ref)
+    assert r.design.verified == 1
