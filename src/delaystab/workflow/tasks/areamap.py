@@ -58,15 +58,15 @@ def run_area_map_chunk(params: Mapping[str, Any], out, *, threads: int = 1) -> N
             log.info(
                 "  optimum K_pe=%.6g K_de=%.6g alpha=%.8g (%s, verified %d); "
                 "tau_e in (%g, %g) s, gain factor in (%g, %g)",
-                d["Kpe_opt"],
-                d["Kde_opt"],
-                d["alpha_opt"],
-                d["kind"],
-                d["verified"],
-                d["tau_e_lower"],
-                d["tau_e_upper"],
-                d["gain_lower"],
-                d["gain_upper"],
+                d.Kpe_opt,
+                d.Kde_opt,
+                d.alpha_opt,
+                d.kind,
+                d.verified,
+                d.tau_e_lower,
+                d.tau_e_upper,
+                d.gain_lower,
+                d.gain_upper,
             )
     attrs = chunk_attrs(
         spec.gains,
