@@ -419,6 +419,16 @@ def test_method_keyword():
         rightmost_reduced(dde, k=0)
 
 
+def test_the_old_name_of_the_reduced_engine_warns_and_runs_it():
+    kpe, kde = np.meshgrid(np.linspace(0, 1500, 5), np.linspace(0, 300, 4))
+    dde = _p0(kpe, kde)
+    with pytest.warns(DeprecationWarning, match="rightmost_reduced"):
+        old = fastroots.rightmost_fast(dde, candidates=6)
+    new = rightmost_reduced(dde, candidates=6)
+    np.testing.assert_array_equal(old.root, new.root)
+    np.testing.assert_array_equal(old.flagged, new.flagged)
+
+
 def test_memory_is_bounded_by_the_chunk(monkeypatch):
     """Eigenvalue calls never see more than CHUNK matrices; results do not depend
     on the chunking."""
