@@ -4,15 +4,12 @@ PYTHON ?= python3
 VENV   ?= .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
-KSTAMP := $(VENV)/.kernels
-KERNEL_SOURCES := $(wildcard src/delaystab/spectrum/*kernels.py src/delaystab/design/kernels.py \
-	src/delaystab/*/native.py src/delaystab/native/*.py)
 JOBS   ?= 2
 
-.PHONY: setup reproduce report test test-fast test-slurm test-slurm-demo lint format bench \
-	clean-results
+.PHONY: setup kernels reproduce report test test-fast test-slurm test-slurm-demo lint \
+	format bench clean-results
 
-setup: $(STAMP) $(KSTAMP)
+setup: $(STAMP)
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -20,14 +17,11 @@ $(STAMP): pyproject.toml
 	$(BIN)/python -m pip install --quiet -e '.[test,slurm]'
 	touch $(STAMP)
 
-# The numba kernels compiled ahead of time for this machine (about 20 s): every
-# process then starts without numba. Without a C compiler the build fails and the
-# numba kernels run instead (`python -m delaystab kernels` says which). The build
-# itself runs on the numba kernels.
-$(KSTAMP): $(STAMP) $(KERNEL_SOURCES)
-	DELAYSTAB_KERNELS=jit $(BIN)/python -m delaystab kernels --build || \
-		echo "warning: kernels not compiled; the numba kernels will run" >&2
-	touch $(KSTAMP)
+# Optional: compile every numba kernel into numba's on-disk cache (about 20-40 s)
+# so that the first jobs only load them; without it each kernel compiles on its
+# first call and is cached then.
+kernels: $(STAMP)
+	$(BIN)/python -m delaystab kernels --build
 
 reproduce: setup
 	$(BIN)/snakemake -j$(JOBS)

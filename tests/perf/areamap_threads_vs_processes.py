@@ -6,7 +6,7 @@ shared by a thread pool and by a (forked) process pool, alternating, and prints
 the wall and CPU seconds (this process and its children) of each run and whether
 the results are bit-identical to a serial run::
 
-    export OPENBLAS_NUM_THREADS=1 DELAYSTAB_KERNELS=jit
+    export OPENBLAS_NUM_THREADS=1
     python tests/perf/areamap_threads_vs_processes.py [PAIRS [COMBINATIONS]]
 
 (default 3 pairs over the chunk's first 16 combinations).
@@ -72,13 +72,16 @@ def _run(pool: Executor | None, spec) -> tuple[float, float, list]:
     return time.perf_counter() - t0, cpu, out
 
 
+def _equal(x, y) -> bool:
+    x, y = np.asarray(x), np.asarray(y)
+    return np.array_equal(x, y, equal_nan=x.dtype.kind in "fc")
+
+
 def _same(a, b) -> bool:
     fa, pa = chunk_fields(a)
     fb, pb = chunk_fields(b)
-    return all(np.array_equal(fa[k], fb[k], equal_nan=True) for k in fa) and all(
-        np.array_equal(x, y, equal_nan=True)
-        for g in pa
-        for x, y in zip(pa[g], pb[g], strict=True)
+    return all(_equal(fa[k], fb[k]) for k in fa) and all(
+        _equal(x, y) for g in pa for x, y in zip(pa[g], pb[g], strict=True)
     )
 
 

@@ -13,8 +13,8 @@
 # in the area-map jobs (their logs) and its own jobs (their benchmark files)
 # against the rest of that run. The on-run ends last and alone, which can make
 # its last minutes faster on a machine whose cores share resources: compare both
-# figures. Needs 2 cores and ~5 minutes per pair; uses this checkout's .venv and
-# its compiled kernels.
+# figures. Needs 2 cores and ~5 minutes per pair; uses this checkout's .venv (the
+# numba kernels compile into each tree's cache in its first pair).
 set -euo pipefail
 rev=${1:-HEAD}
 pairs=${2:-3}
@@ -27,19 +27,14 @@ trap 'git -C "$here" worktree remove --force "$work/a" >/dev/null 2>&1 || true;
 printf 'design:\n  enabled: false\n' >"$work/off.yaml"
 for t in a b; do
     git -C "$here" worktree add --detach --force -q "$work/$t" "$rev"
-    for lib in "$here"/src/delaystab/*/_native_*; do
-        [ -e "$lib" ] && cp "$lib" "$work/$t/${lib#"$here"/}"
-    done
 done
-kernels=jit
-compgen -G "$here/src/delaystab/*/_native_*.so" >/dev/null && kernels=aot
 
 run() { # tree, on|off
     local tree=$1 mode=$2 extra=()
     [ "$mode" = off ] && extra=(--configfile "$work/off.yaml")
     cd "$tree"
     rm -rf results benchmarks logs .snakemake
-    PYTHONPATH="$tree/src" DELAYSTAB_KERNELS=$kernels /usr/bin/time \
+    PYTHONPATH="$tree/src" /usr/bin/time \
         -f "%e %U %S" -o "$work/$mode.time" \
         "$here/.venv/bin/snakemake" -j1 "${extra[@]}" >"$work/$mode.log" 2>&1
     if [ "$mode" = on ]; then

@@ -221,11 +221,12 @@ def _cpu_model() -> str:
 
 
 def kernel_form() -> str:
-    """Which form of the kernels runs (what ``python -m delaystab kernels``
-    reports first)."""
-    from ..spectrum.native import STATUS
+    """The kernels' form: numba JIT and where numba caches the spectrum's
+    kernels (what ``python -m delaystab kernels`` reports)."""
+    from ..spectrum.polykernels import counts_right
 
-    return "compiled (ahead of time)" if STATUS.compiled else "numba JIT"
+    where = getattr(counts_right._cache, "_cache_path", "") or "no cache"
+    return f"numba JIT, cached in {where}"
 
 
 def header() -> list[str]:

@@ -31,7 +31,6 @@ def _bench(args: argparse.Namespace) -> int:
         print(markdown(Context(modes=args.modes, design=_design_defaults())), end="")
         return 0
     from ..bench import benchmark_chart, benchmark_tau_e_max
-    from ..bench.report import kernel_form
 
     out = benchmark_chart(
         n=args.grid,
@@ -42,7 +41,7 @@ def _bench(args: argparse.Namespace) -> int:
     )
     if not args.skip_tau_e_max:
         out.update(benchmark_tau_e_max())
-    out["kernels"] = kernel_form()
+    out["kernels"] = "numba JIT"
     width = max(len(k) for k in out)
     emit(args, out, "\n".join(f"{k:>{width}}: {v}" for k, v in out.items()))
     return 0

@@ -23,7 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import root as solve
 
-from .native import active_equations, solve_active
+from .kernels import active_equations, solve_active
 from .structure import ExoPlane, scan_roots
 
 __all__ = [

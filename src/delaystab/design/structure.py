@@ -31,7 +31,7 @@ from ..geometry.regions import exoskeleton_model
 from ..model.dde import LinearDDE
 from ..model.models import BodyConstants
 from ..spectrum.characteristic import kernel_arrays
-from .native import delta_derivatives
+from .kernels import delta_derivatives
 
 __all__ = [
     "ExoPlane",

@@ -14,8 +14,8 @@ from __future__ import annotations
 import numpy as np
 
 from ..spectrum.rightmost import rightmost
+from .kernels import real_pair_trace
 from .multiple import ActiveSet, Candidate, active_set, refine
-from .native import real_pair_trace
 from .structure import ExoPlane
 from .verify import verified_abscissa
 

@@ -21,7 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..model.dde import LinearDDE
-from .native import newton_flat
+from .deltakernels import newton_flat
 
 __all__ = [
     "PolishResult",

@@ -40,7 +40,7 @@ from functools import lru_cache
 import numpy as np
 
 from ..model.dde import LinearDDE
-from .native import counts_right
+from .polykernels import counts_right
 from .reduced import ReducedOperator, reduced_operator
 
 __all__ = [

@@ -32,6 +32,10 @@ import math
 import numba
 import numpy as np
 
+from .kernelmode import check
+
+check()
+
 __all__ = ["delta_d", "newton_flat", "newton_one", "phase_totals"]
 
 # numpy's error model for real arithmetic (inf/NaN, no exception); complex division

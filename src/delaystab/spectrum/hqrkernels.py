@@ -32,6 +32,10 @@ import math
 import numba
 import numpy as np
 
+from .kernelmode import check
+
+check()
+
 __all__ = ["hessenberg_eigenvalues", "hqr"]
 
 _JIT = {"cache": True, "nogil": True, "error_model": "numpy"}

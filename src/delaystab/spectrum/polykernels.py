@@ -15,6 +15,10 @@ from __future__ import annotations
 import numba
 import numpy as np
 
+from .kernelmode import check
+
+check()
+
 __all__ = [
     "count_in_disk",
     "count_right",

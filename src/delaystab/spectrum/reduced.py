@@ -83,8 +83,9 @@ from scipy.linalg import hessenberg
 from ..model.dde import LinearDDE
 from .characteristic import FLOOR_ULPS, kernel_arrays, newton_polish_flat
 from .galerkin import CHUNK, DEFAULT_MODES, GalerkinOperator, galerkin_operator
-from .native import hessenberg_eigenvalues, merge_top, polish_select, upper_top
+from .hqrkernels import hessenberg_eigenvalues
 from .roots import RightmostResult, choose_rightmost, resolve_clusters
+from .selectkernels import merge_top, polish_select, upper_top
 
 __all__ = [
     "ReducedOperator",

@@ -12,7 +12,7 @@ import numpy as np
 
 from ..model.dde import LinearDDE
 from .characteristic import kernel_arrays
-from .native import phase_totals
+from .deltakernels import phase_totals
 
 __all__ = ["MAX_COUNT_SAMPLES", "WorkLimitError", "count_roots_right_of"]
 

@@ -24,6 +24,9 @@ import numba
 import numpy as np
 
 from .deltakernels import newton_one
+from .kernelmode import check
+
+check()
 
 __all__ = ["merge_top", "polish_select", "upper_top"]
 

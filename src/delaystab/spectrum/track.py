@@ -35,9 +35,10 @@ import numpy as np
 from ..model.dde import LinearDDE
 from .charpoly import charpoly, poly_basis
 from .galerkin import CHUNK, DEFAULT_MODES
-from .native import band_certificate, merge_top, track_sweep
+from .polykernels import band_certificate, track_sweep
 from .reduced import fixed_top, polish_candidates, rightmost_reduced
 from .roots import RightmostResult, top_upper
+from .selectkernels import merge_top
 
 __all__ = ["MIN_POINTS", "TRACKED", "rightmost_track"]
 
