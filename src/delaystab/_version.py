@@ -9,7 +9,6 @@ of another installed copy), else from the installed distribution's metadata;
 from __future__ import annotations
 
 import tomllib
-from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
 
 __all__ = ["__version__"]
@@ -34,6 +33,8 @@ def _version() -> str:
     found = _checkout_version()
     if found is not None:
         return found
+    from importlib.metadata import PackageNotFoundError, version  # slow: only here
+
     try:
         return version("delaystab")
     except PackageNotFoundError:  # pragma: no cover - neither checkout nor install
