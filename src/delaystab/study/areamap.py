@@ -17,10 +17,9 @@ exoskeleton delay τ_e. For each combination a job computes
 
 from __future__ import annotations
 
-import multiprocessing
 import time
 from collections.abc import Mapping, Sequence
-from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from functools import partial
 from typing import Any
@@ -133,11 +132,6 @@ def compute_combination(
     )
 
 
-def _pin_blas() -> None:
-    """A worker process's initializer: BLAS on one thread."""
-    threadpool_limits(limits=1)
-
-
 def _one(tb_te: tuple[float, float], Kpb_bar: float, Kdb_bar: float, kwargs):
     return compute_combination(Kpb_bar, Kdb_bar, tb_te[0], tb_te[1], **kwargs)
 
@@ -152,23 +146,17 @@ def compute_chunk(
 ) -> list[ComboResult]:
     """:func:`compute_combination` for every (τ_b, τ_e) of a chunk.
 
-    ``threads`` worker processes (forked where the platform allows) share the
-    combinations: the compiled kernels (:mod:`delaystab.native`) hold the GIL, and
-    the design's searches are Python, so threads would not run in parallel. BLAS
-    is pinned to one thread per worker, so the numbers do not depend on
-    ``threads`` (bit for bit).
+    ``threads`` worker threads share the combinations (the numba kernels release
+    the GIL, and one process imports and loads them once; on one area-map chunk
+    threads took no more wall time and about 5 % less CPU than forked worker
+    processes, ``tests/perf/areamap_threads_vs_processes.py``). BLAS is pinned to
+    one thread, so the numbers do not depend on ``threads`` (bit for bit).
     """
     one = partial(_one, Kpb_bar=Kpb_bar, Kdb_bar=Kdb_bar, kwargs=kwargs)
     with threadpool_limits(limits=1):
         if threads <= 1 or len(combos) <= 1:
             return [one(tt) for tt in combos]
-        methods = multiprocessing.get_all_start_methods()
-        context = multiprocessing.get_context("fork" if "fork" in methods else None)
-        with ProcessPoolExecutor(
-            max_workers=min(threads, len(combos)),
-            mp_context=context,
-            initializer=_pin_blas,
-        ) as pool:
+        with ThreadPoolExecutor(max_workers=min(threads, len(combos))) as pool:
             return list(pool.map(one, combos))
 
 
