@@ -2,11 +2,11 @@
 
 Every kernel of the package is a numba function compiled on first use with
 ``cache=True`` (machine code stored beside its source, or under
-``NUMBA_CACHE_DIR``; later processes load it) and ``nogil=True``. The variable
-once chose between those and an ahead-of-time compiled form, which is gone:
-``auto`` and ``jit`` run the numba kernels; ``aot`` runs them too, after one
-deprecation notice on stderr; any other value is an error naming the variable
-and its values. The kernel modules call :func:`check` when they are imported.
+``NUMBA_CACHE_DIR``; later processes load it) and ``nogil=True``; there is no
+other form. ``auto`` (the default) and ``jit`` run them; ``aot`` is deprecated
+and runs them too, after one notice on stderr; any other value is an error
+naming the variable and its values. The kernel modules call :func:`check` when
+they are imported.
 """
 
 from __future__ import annotations
