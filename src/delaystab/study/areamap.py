@@ -17,10 +17,9 @@ exoskeleton delay τ_e. For each combination a job computes
 
 from __future__ import annotations
 
-import multiprocessing
 import time
 from collections.abc import Mapping, Sequence
-from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from functools import partial
 from typing import Any
@@ -33,7 +32,7 @@ from ..geometry.outline import boundary_polyline, padded_window, region_outline
 from ..geometry.regions import exoskeleton_region
 from ..model.models import BodyConstants, assisted_model
 from ..spectrum.rightmost import missed_roots, rightmost
-from ..store.chunks import ARRAYS, DESIGN, SCALARS
+from ..store.chunks import ARRAYS, DESIGN, SCALARS, ChunkRecord, DesignRecord
 from ..store.provenance import provenance_attrs
 from .design_point import DesignSettings, combination_design
 
@@ -47,26 +46,15 @@ __all__ = [
 
 
 @dataclass(frozen=True, eq=False)
-class ComboResult:
-    """Everything computed for one (gains, τ_b, τ_e) combination."""
+class ComboResult(ChunkRecord):
+    """Everything computed for one (gains, τ_b, τ_e) combination: the datasets of
+    its chunk-file entry (:class:`~delaystab.store.chunks.ChunkRecord`), its
+    polylines and, with the design on, its
+    :class:`~delaystab.store.chunks.DesignRecord`."""
 
-    tau_b: float
-    tau_e: float
-    area: float
-    area_error: float
-    area_grid: float
-    empty: bool
-    Kpe: np.ndarray
-    Kde: np.ndarray
-    spectral_abscissa: np.ndarray
-    frequency: np.ndarray
-    max_residual: float
-    mode_disagreement: float
-    flagged_points: int
-    unverified_points: int
     boundary: np.ndarray = field(repr=False)
     outline: np.ndarray = field(repr=False)
-    design: dict[str, Any] | None = field(default=None, repr=False)
+    design: DesignRecord | None = field(default=None, repr=False)
     #: CPU seconds of the design (0 without it); for the job's log, not written.
     design_seconds: float = 0.0
 
@@ -144,11 +132,6 @@ def compute_combination(
     )
 
 
-def _pin_blas() -> None:
-    """A worker process's initializer: BLAS on one thread."""
-    threadpool_limits(limits=1)
-
-
 def _one(tb_te: tuple[float, float], Kpb_bar: float, Kdb_bar: float, kwargs):
     return compute_combination(Kpb_bar, Kdb_bar, tb_te[0], tb_te[1], **kwargs)
 
@@ -163,23 +146,17 @@ def compute_chunk(
 ) -> list[ComboResult]:
     """:func:`compute_combination` for every (τ_b, τ_e) of a chunk.
 
-    ``threads`` worker processes (forked where the platform allows) share the
-    combinations: the compiled kernels (:mod:`delaystab.native`) hold the GIL, and
-    the design's searches are Python, so threads would not run in parallel. BLAS
-    is pinned to one thread per worker, so the numbers do not depend on
-    ``threads`` (bit for bit).
+    ``threads`` worker threads share the combinations (the numba kernels release
+    the GIL, and one process imports and loads them once; on one area-map chunk
+    threads took no more wall time and about 5 % less CPU than forked worker
+    processes, ``tests/perf/areamap_threads_vs_processes.py``). BLAS is pinned to
+    one thread, so the numbers do not depend on ``threads`` (bit for bit).
     """
     one = partial(_one, Kpb_bar=Kpb_bar, Kdb_bar=Kdb_bar, kwargs=kwargs)
     with threadpool_limits(limits=1):
         if threads <= 1 or len(combos) <= 1:
             return [one(tt) for tt in combos]
-        methods = multiprocessing.get_all_start_methods()
-        context = multiprocessing.get_context("fork" if "fork" in methods else None)
-        with ProcessPoolExecutor(
-            max_workers=min(threads, len(combos)),
-            mp_context=context,
-            initializer=_pin_blas,
-        ) as pool:
+        with ThreadPoolExecutor(max_workers=min(threads, len(combos))) as pool:
             return list(pool.map(one, combos))
 
 
@@ -193,7 +170,10 @@ def chunk_fields(
     )
     if results and all(r.design is not None for r in results):
         fields.update(
-            {name: np.array([r.design[name] for r in results]) for name in DESIGN}
+            {
+                name: np.array([getattr(r.design, name) for r in results])
+                for name in DESIGN
+            }
         )
     polylines = {
         "boundary": [r.boundary for r in results],
