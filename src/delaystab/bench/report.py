@@ -198,6 +198,44 @@ def simulator(ctx: Context) -> list[Row]:
     ]
 
 
+def sway_map(ctx: Context) -> list[Row]:
+    """One 101 × 101 sway map (P0, τ_b = 0.2 s, τ_e = 0.1 s, over its chart's
+    window): rightmost roots, the stability count and the quadrature, in CPU
+    seconds of this process."""
+    from ..stochastic.bench import benchmark_sway_map
+
+    out = benchmark_sway_map((0.0, 1500.0, 0.0, 800.0), 101, repeat=1)
+    return [
+        Row(
+            "sway map under noise, 101 × 101, P0, τ_e = 0.1 s",
+            f"{_si(float(out['map_cpu_s']))} CPU s per map",
+            "python -m delaystab bench-sway",
+        )
+    ]
+
+
+def model_charts(ctx: Context) -> list[Row]:
+    """A certified 101 × 101 margin map of each built-in vector model over its
+    exoskeleton plane (K_pe in 0..1000, K_de in 0..300, τ_e = 0.1 s), CPU
+    seconds of this process."""
+    from ..model.bodies import MODELS
+    from ..spectrum.systemcheck import bench_model
+
+    rows = []
+    for name in sorted(MODELS):
+        r = bench_model(name, points=100, nodes=ctx.modes, repeat=1, chart_side=101)
+        rows.append(
+            Row(
+                f"margin map of the `{name}` model ({r['states']} states), "
+                f"101 × 101, {100 * r['chart_certified']:.1f} % certified",
+                f"{_si(r['chart_points'] / r['chart_cpu_seconds'])} points/CPU s "
+                f"({r['chart_cpu_seconds']:.2f} CPU s)",
+                "python -m delaystab bench-models",
+            )
+        )
+    return rows
+
+
 #: The lines of the table, in order: each a function of the :class:`Context`
 #: returning its rows. Add a line by appending a function.
 LINES: list[Callable[[Context], Sequence[Row]]] = [
@@ -206,6 +244,8 @@ LINES: list[Callable[[Context], Sequence[Row]]] = [
     tau_e_star,
     design_calls,
     simulator,
+    sway_map,
+    model_charts,
 ]
 
 
@@ -226,7 +266,19 @@ def kernel_form() -> str:
     from ..spectrum.polykernels import counts_right
 
     where = getattr(counts_right._cache, "_cache_path", "") or "no cache"
+    if where != "no cache":
+        try:  # a path inside the working directory is shown relative to it
+            where = str(Path(where).resolve().relative_to(Path.cwd().resolve()))
+        except ValueError:
+            pass
     return f"numba JIT, cached in {where}"
+
+
+def _load() -> str:
+    try:
+        return ", ".join(f"{x:.2f}" for x in os.getloadavg())
+    except OSError:
+        return "unknown"
 
 
 def header() -> list[str]:
@@ -243,6 +295,7 @@ def header() -> list[str]:
         f", BLAS {', '.join(blas) or 'unknown'} (timed on 1 thread)",
         f"- delaystab {__version__}, git commit {git_commit()}",
         f"- kernels: {kernel_form()}",
+        f"- load average when started: {_load()}",
     ]
 
 
