@@ -31,9 +31,12 @@ __all__ = [
     "model_description",
     "model_system",
     "param",
+    "plane_delay",
     "region_model",
+    "require_plane_delay",
     "require_reflex",
     "rightmost_model",
+    "rightmost_payload",
 ]
 
 #: CLI options that map onto named model parameters.
@@ -186,39 +189,50 @@ def rightmost_model(args: argparse.Namespace, emit, text_of) -> int:
     system = model_system(args)
     r = rightmost_system(system, args.modes)
     check = verify_system(system, r)
+    payload = rightmost_payload(r, check, args.modes)
+    lam = complex(r.root)
+    emit(args, payload, text_of(r, check, lam, args.modes, payload["verdict"]))
+    return 0
+
+
+def rightmost_payload(r, check, modes: int) -> dict:
+    """The JSON of ``rightmost`` (either path): the root, its residual, and the
+    verdict, which is ``unverified`` unless the root count confirmed it."""
     lam = complex(r.root)
     verified = bool(check.verified)
     verdict = ("stable" if r.stable else "unstable") if verified else "unverified"
-    payload = {
+    return {
         "real": float(r.spectral_abscissa),
         "imag": lam.imag,
         "residual": float(r.residual),
-        "modes": args.modes,
+        "modes": modes,
         "stable": bool(r.stable),
         "flagged": bool(r.flagged),
         "verified": verified,
         "verdict": verdict,
         "unstable_roots": int(check.unstable_roots),
     }
-    emit(args, payload, text_of(r, check, lam, args.modes, verdict))
-    return 0
 
 
-def add_plane_options(p: argparse.ArgumentParser) -> None:
-    """``--tau-e``, ``--kpe``, ``--kde`` for a command that has no exoskeleton."""
-    p.add_argument(
-        "--tau-e",
-        type=delay_or_zero,
-        metavar="S",
-        help="with --model/--model-file: the plane (exoskeleton) delay in s",
-    )
-    for name in ("--kpe", "--kde"):
+def add_plane_options(p: argparse.ArgumentParser, *, exoskeleton: bool = False) -> None:
+    """``--tau-e``, ``--kpe``, ``--kde``: the exoskeleton of eq. 27 and the plane of
+    a chosen model (``exoskeleton=True``, as ``rightmost`` and ``sway-stats``), or
+    only the plane of a chosen model (a command that has no exoskeleton)."""
+    if exoskeleton:
+        tau_help = "exoskeleton delay tau_e in s (0: no delay, else 0.001 to 2)"
+        gain_help = [
+            f"exoskeleton gain {unit} (within +-{MAX_EXO_GAIN:g})"
+            for unit in ("K_pe in N m/rad", "K_de in N m s/rad")
+        ]
+    else:
+        tau_help = "with --model/--model-file: the plane (exoskeleton) delay in s"
+        gain_help = [
+            f"with --model/--model-file: the plane gain {g}" for g in ("kpe", "kde")
+        ]
+    p.add_argument("--tau-e", type=delay_or_zero, metavar="S", help=tau_help)
+    for name, help_ in zip(("--kpe", "--kde"), gain_help, strict=True):
         p.add_argument(
-            name,
-            type=bounded(MAX_EXO_GAIN),
-            default=0.0,
-            metavar="K",
-            help=f"with --model/--model-file: the plane gain {name[2:]}",
+            name, type=bounded(MAX_EXO_GAIN), default=0.0, metavar="K", help=help_
         )
 
 

@@ -21,8 +21,6 @@ from .args import (
     add_method,
     add_modes,
     add_reflex,
-    bounded,
-    delay_or_zero,
     emit,
     integer,
     linspace,
@@ -38,6 +36,7 @@ from .models import (
     require_plane_delay,
     require_reflex,
     rightmost_model,
+    rightmost_payload,
 )
 
 __all__ = ["register"]
@@ -55,21 +54,9 @@ def _rightmost(args: argparse.Namespace) -> int:
     )
     r = rightmost(dde, args.modes, method=args.method)
     check = verify(dde, r)
+    payload = rightmost_payload(r, check, args.modes)
     lam = complex(r.root)
-    verified = bool(check.verified)
-    verdict = ("stable" if r.stable else "unstable") if verified else "unverified"
-    payload = {
-        "real": float(r.spectral_abscissa),
-        "imag": lam.imag,
-        "residual": float(r.residual),
-        "modes": args.modes,
-        "stable": bool(r.stable),
-        "flagged": bool(r.flagged),
-        "verified": verified,
-        "verdict": verdict,
-        "unstable_roots": int(check.unstable_roots),
-    }
-    emit(args, payload, _rightmost_text(r, check, lam, args.modes, verdict))
+    emit(args, payload, _rightmost_text(r, check, lam, args.modes, payload["verdict"]))
     return 0
 
 
@@ -194,20 +181,7 @@ def register(sub) -> None:
     )
     add_reflex(p, defaults=(None, None, None))
     add_model_options(p)
-    p.add_argument(
-        "--tau-e",
-        type=delay_or_zero,
-        metavar="S",
-        help="exoskeleton delay tau_e in s (0: no delay, else 0.001 to 2)",
-    )
-    for name, unit in (("--kpe", "K_pe in N m/rad"), ("--kde", "K_de in N m s/rad")):
-        p.add_argument(
-            name,
-            type=bounded(MAX_EXO_GAIN),
-            default=0.0,
-            metavar="K",
-            help=f"exoskeleton gain {unit} (within +-{MAX_EXO_GAIN:g})",
-        )
+    add_plane_options(p, exoskeleton=True)
     add_method(p)
     add_modes(p)
     add_json(p)

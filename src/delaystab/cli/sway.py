@@ -10,21 +10,18 @@ import numpy as np
 
 from ..workflow.schema import default
 from .args import (
-    MAX_EXO_GAIN,
     UsageError,
     add_json,
     add_method,
     add_modes,
     add_reflex,
-    bounded,
-    delay_or_zero,
     emit,
     finite,
     integer,
     positive_in,
     within,
 )
-from .models import add_model_options, model_chosen, require_reflex
+from .models import add_model_options, add_plane_options, model_chosen, require_reflex
 
 __all__ = ["register"]
 
@@ -338,20 +335,7 @@ def register(sub) -> None:
     )
     add_reflex(p, defaults=(None, None, None))
     add_model_options(p)
-    p.add_argument(
-        "--tau-e",
-        type=delay_or_zero,
-        metavar="S",
-        help="exoskeleton delay tau_e in s (0: no delay, else 0.001 to 2)",
-    )
-    for name, unit in (("--kpe", "K_pe in N m/rad"), ("--kde", "K_de in N m s/rad")):
-        p.add_argument(
-            name,
-            type=bounded(MAX_EXO_GAIN),
-            default=0.0,
-            metavar="K",
-            help=f"exoskeleton gain {unit} (within +-{MAX_EXO_GAIN:g})",
-        )
+    add_plane_options(p, exoskeleton=True)
     s2 = default("sway_stats.noise.intensity")
     p.add_argument(
         "--noise-intensity",

@@ -137,6 +137,24 @@ class SimulatedSway:
     step: float
 
 
+def _check_run(
+    duration: float, burn_in: float, replicates: int, intensity: float, noise_tau: float
+) -> None:
+    """The run options of both simulators, each refused with its range."""
+    if not (0 < duration <= MAX_DURATION):
+        raise ValueError(
+            f"duration must be in (0, {MAX_DURATION:g}] s, got {duration!r}"
+        )
+    if not (0 <= burn_in <= MAX_DURATION):
+        raise ValueError(f"burn_in must be in [0, {MAX_DURATION:g}] s, got {burn_in!r}")
+    if not 1 <= replicates <= 64:
+        raise ValueError(f"replicates must be in 1..64, got {replicates!r}")
+    if not (np.isfinite(intensity) and intensity > 0):
+        raise ValueError(f"noise intensity must be > 0 and finite, got {intensity!r}")
+    if not (np.isfinite(noise_tau) and noise_tau >= 0):
+        raise ValueError(f"noise_tau must be >= 0 s and finite, got {noise_tau!r}")
+
+
 def simulate_sway(
     dde: LinearDDE,
     *,
@@ -177,18 +195,7 @@ def simulate_sway(
         raise ValueError(f"simulate_sway takes one equation, got a batch {dde.shape}")
     if np.any(dde.A != 0):
         raise ValueError("model: the simulation needs a retarded equation (A_k = 0)")
-    if not (0 < duration <= MAX_DURATION):
-        raise ValueError(
-            f"duration must be in (0, {MAX_DURATION:g}] s, got {duration!r}"
-        )
-    if not (0 <= burn_in <= MAX_DURATION):
-        raise ValueError(f"burn_in must be in [0, {MAX_DURATION:g}] s, got {burn_in!r}")
-    if not 1 <= replicates <= 64:
-        raise ValueError(f"replicates must be in 1..64, got {replicates!r}")
-    if not (np.isfinite(intensity) and intensity > 0):
-        raise ValueError(f"noise intensity must be > 0 and finite, got {intensity!r}")
-    if not (np.isfinite(noise_tau) and noise_tau >= 0):
-        raise ValueError(f"noise_tau must be >= 0 s and finite, got {noise_tau!r}")
+    _check_run(duration, burn_in, replicates, intensity, noise_tau)
     h = step_dividing(dde.delays, max_step)
     lags = np.array([round(t / h) for t in dde.delays], dtype=np.int64)
     stride = max(1, round(sample_interval / h))
@@ -367,18 +374,7 @@ def simulate_system(
         )
     if system.is_neutral:
         raise ValueError("model: the simulation needs a retarded system (no B)")
-    if not (0 < duration <= MAX_DURATION):
-        raise ValueError(
-            f"duration must be in (0, {MAX_DURATION:g}] s, got {duration!r}"
-        )
-    if not (0 <= burn_in <= MAX_DURATION):
-        raise ValueError(f"burn_in must be in [0, {MAX_DURATION:g}] s, got {burn_in!r}")
-    if not 1 <= replicates <= 64:
-        raise ValueError(f"replicates must be in 1..64, got {replicates!r}")
-    if not (np.isfinite(intensity) and intensity > 0):
-        raise ValueError(f"noise intensity must be > 0 and finite, got {intensity!r}")
-    if not (np.isfinite(noise_tau) and noise_tau >= 0):
-        raise ValueError(f"noise_tau must be >= 0 s and finite, got {noise_tau!r}")
+    _check_run(duration, burn_in, replicates, intensity, noise_tau)
     E = system.E
     mats = [np.asarray(system.A[k]) for k in range(len(system.delays))]
     taus = list(system.delays)
