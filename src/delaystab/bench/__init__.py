@@ -2,6 +2,8 @@
 
 * :mod:`.timings`: the functions behind ``bench``, ``bench-area``, ``bench-sim``
   and ``bench-design`` (one dict of numbers each);
+* :mod:`.models`, :mod:`.sway`: ``bench-models`` (the vector-model spectrum) and
+  ``bench-sway`` (one sway map);
 * :mod:`.report`: ``bench --markdown``, one table of the main figures, headed by
   the machine, version and commit (a line per function of
   :data:`~delaystab.bench.report.LINES`).

@@ -202,7 +202,7 @@ def sway_map(ctx: Context) -> list[Row]:
     """One 101 × 101 sway map (P0, τ_b = 0.2 s, τ_e = 0.1 s, over its chart's
     window): rightmost roots, the stability count and the quadrature, in CPU
     seconds of this process."""
-    from ..stochastic.bench import benchmark_sway_map
+    from .sway import benchmark_sway_map
 
     out = benchmark_sway_map((0.0, 1500.0, 0.0, 800.0), 101, repeat=1)
     return [
@@ -219,7 +219,7 @@ def model_charts(ctx: Context) -> list[Row]:
     exoskeleton plane (K_pe in 0..1000, K_de in 0..300, τ_e = 0.1 s), CPU
     seconds of this process."""
     from ..model.bodies import MODELS
-    from ..spectrum.systemcheck import bench_model
+    from .models import bench_model
 
     rows = []
     for name in sorted(MODELS):

@@ -262,7 +262,7 @@ def convergence_model(args: argparse.Namespace, emit) -> int:
 
 def bench_models(args: argparse.Namespace, emit) -> int:
     """``bench-models``: rightmost roots per second of every built-in model."""
-    from ..spectrum.systemcheck import bench_model
+    from ..bench.models import bench_model
 
     rows = [
         bench_model(name, points=args.points, nodes=args.modes, repeat=args.repeat,

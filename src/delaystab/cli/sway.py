@@ -304,9 +304,9 @@ def _text(p: dict) -> str:
 
 
 def _bench_sway(args: argparse.Namespace) -> int:
+    from ..bench.sway import benchmark_sway_map
     from ..geometry.outline import padded_window
     from ..geometry.regions import exoskeleton_region
-    from ..stochastic.bench import benchmark_sway_map
 
     # the window of the Fig. 4 chart of this panel
     region = exoskeleton_region(2.13, 0.69, 0.2, 0.1)

@@ -8,9 +8,9 @@ import numpy as np
 
 from ..model.models import BodyConstants, assisted_model
 from ..spectrum.rightmost import rightmost
-from .measures import sway_measures
-from .sway import POLES, stationary_sway
-from .transfer import ScalarTransfer
+from ..stochastic.measures import sway_measures
+from ..stochastic.sway import POLES, stationary_sway
+from ..stochastic.transfer import ScalarTransfer
 
 __all__ = ["benchmark_sway_map"]
 
