@@ -33,9 +33,10 @@ EXPECTED_RULE=${SLURM_TEST_EXPECTED_RULE:-area_map_chunk}
 MIN_EXPECTED_JOBS=${SLURM_TEST_MIN_JOBS:-}
 # Extra snakemake targets/flags for both runs (e.g. a target rule).
 SNAKEMAKE_EXTRA_ARGS=${SLURM_TEST_SNAKEMAKE_ARGS:-}
-# Time limits in seconds.
-SLURM_RUN_TIMEOUT=${SLURM_TEST_SLURM_TIMEOUT:-180}
-LOCAL_RUN_TIMEOUT=${SLURM_TEST_LOCAL_TIMEOUT:-120}
+# Time limits in seconds (the tiny study's SLURM run takes about 145 s on the
+# 2-core machine: 17 jobs, each paying SLURM's scheduling and numba's cache load).
+SLURM_RUN_TIMEOUT=${SLURM_TEST_SLURM_TIMEOUT:-420}
+LOCAL_RUN_TIMEOUT=${SLURM_TEST_LOCAL_TIMEOUT:-300}
 DAEMON_START_TIMEOUT=${SLURM_TEST_DAEMON_TIMEOUT:-60}
 # How the plugin polls job states. squeue: this cluster has no accounting,
 # so the plugin's default, sacct, never sees the jobs.
