@@ -184,8 +184,30 @@ def _sway_stats(args: argparse.Namespace) -> int:
     return 0
 
 
+def _estimates(args: argparse.Namespace, y, v, step: float) -> dict:
+    """Batch-means estimates of the simulated output ``y`` and, where its rate has
+    a finite variance, of its rate ``v`` (None: not estimated)."""
+    from ..stochastic.simulate import batch_means, rms_estimate
+
+    pairs = [("rms", rms_estimate(y)), ("mean_distance", batch_means(abs(y)))]
+    if v is not None:
+        pairs += [
+            ("velocity_rms", rms_estimate(v)),
+            ("mean_velocity", batch_means(abs(v))),
+        ]
+    out = {name: {"value": est.value, "stderr": est.stderr} for name, est in pairs}
+    out.update(
+        duration=args.simulate,
+        replicates=args.replicates,
+        step=step,
+        seed=args.seed,
+        method="Euler-Maruyama, batch means (20 per replicate)",
+    )
+    return out
+
+
 def _simulated(args: argparse.Namespace, dde, c) -> dict:
-    from ..stochastic.simulate import batch_means, rms_estimate, simulate_sway
+    from ..stochastic.simulate import simulate_sway
     from ..stochastic.transfer import output_polynomial
 
     s = simulate_sway(
@@ -199,31 +221,11 @@ def _simulated(args: argparse.Namespace, dde, c) -> dict:
     )
     o0, _, o2 = output_polynomial(args.output, c)
     y = o0 * s.theta + o2 * s.acceleration
-    out = {}
-    for name, est in (
-        ("rms", rms_estimate(y)),
-        ("mean_distance", batch_means(abs(y))),
-    ):
-        out[name] = {"value": est.value, "stderr": est.stderr}
-    if o2 == 0:
-        v = o0 * s.rate
-        for name, est in (
-            ("velocity_rms", rms_estimate(v)),
-            ("mean_velocity", batch_means(abs(v))),
-        ):
-            out[name] = {"value": est.value, "stderr": est.stderr}
-    out.update(
-        duration=args.simulate,
-        replicates=args.replicates,
-        step=s.step,
-        seed=args.seed,
-        method="Euler-Maruyama, batch means (20 per replicate)",
-    )
-    return out
+    return _estimates(args, y, o0 * s.rate if o2 == 0 else None, s.step)
 
 
 def _simulated_model(args: argparse.Namespace, system, b, c, poly) -> dict:
-    from ..stochastic.simulate import batch_means, rms_estimate, simulate_system
+    from ..stochastic.simulate import simulate_system
     from ..stochastic.transfer import SystemTransfer
 
     s = simulate_system(
@@ -237,29 +239,10 @@ def _simulated_model(args: argparse.Namespace, system, b, c, poly) -> dict:
         seed=args.seed,
     )
     o0 = poly[0]
-    y = o0 * s.output
-    out = {}
-    for name, est in (
-        ("rms", rms_estimate(y)),
-        ("mean_distance", batch_means(abs(y))),
-    ):
-        out[name] = {"value": est.value, "stderr": est.stderr}
     decay = SystemTransfer(system, b, c, np.zeros(1, complex), poly, args.noise_tau)
-    if decay.decay >= 2:  # the rate has a finite variance: it is y'
-        v = o0 * s.rate
-        for name, est in (
-            ("velocity_rms", rms_estimate(v)),
-            ("mean_velocity", batch_means(abs(v))),
-        ):
-            out[name] = {"value": est.value, "stderr": est.stderr}
-    out.update(
-        duration=args.simulate,
-        replicates=args.replicates,
-        step=s.step,
-        seed=args.seed,
-        method="Euler-Maruyama, batch means (20 per replicate)",
-    )
-    return out
+    # the rate has a finite variance where the decay is >= 2: it is y'
+    v = o0 * s.rate if decay.decay >= 2 else None
+    return _estimates(args, o0 * s.output, v, s.step)
 
 
 def _text(p: dict) -> str:

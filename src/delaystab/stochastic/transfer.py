@@ -116,6 +116,17 @@ def output_polynomial(
     raise ValueError(f"output must be one of {OUTPUTS}, got {output!r}")
 
 
+def _checked_channel(noise_tau: float, output) -> tuple[float, float, float]:
+    """The noise time constant and output coefficients of either transfer
+    function, each refused with its range; the output as a tuple of floats."""
+    if not (np.isfinite(noise_tau) and noise_tau >= 0):
+        raise ValueError(f"noise_tau must be >= 0 s and finite, got {noise_tau!r}")
+    out = tuple(float(o) for o in output)
+    if len(out) != 3 or not any(out):
+        raise ValueError(f"output must be 3 coefficients, not all 0, got {out!r}")
+    return out
+
+
 @dataclass(frozen=True, eq=False)
 class ScalarTransfer:
     """:math:`H(s) = (o_0 + o_1 s + o_2 s^2)\\,\\dfrac{-b}{\\Delta(s)}\\,
@@ -159,14 +170,9 @@ class ScalarTransfer:
             raise ValueError(
                 f"noise_gain must be finite and nonzero, got {self.noise_gain!r}"
             )
-        if not (np.isfinite(self.noise_tau) and self.noise_tau >= 0):
-            raise ValueError(
-                f"noise_tau must be >= 0 s and finite, got {self.noise_tau!r}"
-            )
-        out = tuple(float(o) for o in self.output)
-        if len(out) != 3 or not any(out):
-            raise ValueError(f"output must be 3 coefficients, not all 0, got {out!r}")
-        object.__setattr__(self, "output", out)
+        object.__setattr__(
+            self, "output", _checked_channel(self.noise_tau, self.output)
+        )
 
     @property
     def shape(self) -> tuple[int, ...]:
@@ -337,14 +343,9 @@ class SystemTransfer:
                 f"got {poles.shape}"
             )
         object.__setattr__(self, "poles", poles)
-        if not (np.isfinite(self.noise_tau) and self.noise_tau >= 0):
-            raise ValueError(
-                f"noise_tau must be >= 0 s and finite, got {self.noise_tau!r}"
-            )
-        out = tuple(float(o) for o in self.output)
-        if len(out) != 3 or not any(out):
-            raise ValueError(f"output must be 3 coefficients, not all 0, got {out!r}")
-        object.__setattr__(self, "output", out)
+        object.__setattr__(
+            self, "output", _checked_channel(self.noise_tau, self.output)
+        )
 
     @property
     def shape(self) -> tuple[int, ...]:
