@@ -30,10 +30,11 @@ reproduce: setup
 report: setup
 	$(BIN)/snakemake --report results/report.html
 
-# the suite runs on $(JOBS) worker processes (pytest-xdist; it is CPU-bound: 7.5 min
-# on the 2-core machine, slow tests and three tiny workflow runs included)
+# the suite runs on $(JOBS) worker processes (pytest-xdist; CPU-bound: about 12 min
+# on the 2-core machine, slow tests and tiny workflow runs included; the 25 slowest
+# tests are listed at the end, to see where CI time goes)
 test: setup lint
-	MPLBACKEND=Agg $(BIN)/python -m pytest -n $(JOBS) --dist worksteal
+	MPLBACKEND=Agg $(BIN)/python -m pytest -n $(JOBS) --dist worksteal --durations=25
 
 test-fast: setup
 	MPLBACKEND=Agg $(BIN)/python -m pytest -m "not slow"
