@@ -162,7 +162,9 @@ def simulate(
     shape, gains, th0, om0 = _broadcast(gains, theta0, omega0)
     grid = step_grid(model, max_step, dt_out, None if tail is None else tail[1])
     n_steps = math.ceil(t_end / grid.coarse - 1e-9)
-    rec = _Recorder(shape, grid.coarse, n_steps, dt_out, window, tail, model)
+    rec = _Recorder(
+        shape, grid.coarse, n_steps, dt_out, window, tail, model.constants.inertia
+    )
     phases = grid.phases(n_steps)
     bt: Batch | None = None
     for i, (h, first, last) in enumerate(phases):
@@ -254,10 +256,10 @@ class _Recorder:
     """
 
     def __init__(
-        self, shape, h: float, n_steps: int, dt_out, window, tail, model
+        self, shape, h: float, n_steps: int, dt_out, window, tail, inertia: float
     ) -> None:
         self.shape, self.h, self.n_steps = shape, h, n_steps
-        self.inertia = model.constants.inertia
+        self.inertia = inertia  # the recorded T_e is T_e / inertia
         b = int(np.prod(shape, dtype=int))
         self.max_abs = np.zeros(b)
         self.peak = np.zeros(b)

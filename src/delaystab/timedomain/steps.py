@@ -25,6 +25,7 @@ __all__ = [
     "StepGrid",
     "commensurate_step",
     "crossing",
+    "delay_grid",
     "hermite_mid",
     "step_grid",
 ]
@@ -123,7 +124,11 @@ class StepGrid:
         """Fine ring length that still holds the coarse history at the switch
         (the coarse ring's length :math:`\\lceil\\tau_{max}/h\\rceil + 2`, in
         fine steps)."""
-        coarse = math.ceil(max(model.delays) / self.coarse - MULTIPLE_TOL) + 2
+        return self.fine_depth_of(max(model.delays))
+
+    def fine_depth_of(self, tau_max: float) -> int:
+        """:meth:`fine_depth` for the longest delay ``tau_max`` (s)."""
+        coarse = math.ceil(tau_max / self.coarse - MULTIPLE_TOL) + 2
         return self.ratio * (coarse - 1) + 1
 
 
@@ -139,19 +144,36 @@ def step_grid(model: NonlinearModel, max_step: float, *outputs) -> StepGrid:
     coarse / r (r ≤ :data:`MAX_RATIO`) on which τ_e falls too. Raises
     :class:`ValueError` naming the durations if τ_e falls on no such grid.
     """
+    return delay_grid((model.tau_b,), model.tau_e, max_step, *outputs)
+
+
+def delay_grid(
+    primary: Sequence[float], secondary: float | None, max_step: float, *outputs
+) -> StepGrid:
+    """The steps of a simulation with the delays ``primary`` on the coarse grid
+    and ``secondary`` (or ``None``) on the fine grid of the start-up phase.
+
+    :func:`step_grid` with ``primary = (τ_b,)``, ``secondary = τ_e``; without
+    any delay the coarse step divides the output steps only (``max_step`` itself
+    without them).
+    """
     outs = [o for o in outputs if o]
-    cap = min(max_step, 0.5 * min(model.delays))
-    coarse = commensurate_step([model.tau_b, *outs], cap)
+    delays = [*primary, *([] if secondary is None else [secondary])]
+    if not delays:
+        coarse = commensurate_step(outs, max_step) if outs else float(max_step)
+        return StepGrid(coarse, 1, 0)
+    cap = min(max_step, 0.5 * min(delays))
+    coarse = commensurate_step([*primary, *outs], cap)
     ratio = 1
-    if model.tau_e is not None:
+    if secondary is not None:
         ratio = next(
-            (r for r in range(1, MAX_RATIO + 1) if _divides(coarse / r, model.tau_e)),
+            (r for r in range(1, MAX_RATIO + 1) if _divides(coarse / r, secondary)),
             0,
         )
         if not ratio:
-            fine = commensurate_step([model.tau_b, model.tau_e, *outs], cap)
+            fine = commensurate_step([*primary, secondary, *outs], cap)
             return StepGrid(fine, 1, 0)  # everything on one fine grid
-    switch = math.ceil(3 * max(model.delays) / coarse - 1e-9)
+    switch = math.ceil(3 * max(delays) / coarse - 1e-9)
     return StepGrid(coarse, ratio, switch)
 
 
