@@ -15,6 +15,13 @@ import numpy as np
 from ..spectrum.rightmost import missed_roots, rightmost
 from ..store.atomic import write_netcdf
 from ..timedomain.basin import BASIN_STATUS, DECIDED, UNDECIDED_STATUS, recovery_basin
+from ..timedomain.linear import (
+    OUTPUTS,
+    Start,
+    file_start,
+    model_start,
+    simulate_linear,
+)
 from ..timedomain.model import GRAVITY_MODELS, VELOCITY_MODELS, Gains, NonlinearModel
 from ..timedomain.recovery import (
     FALLS,
@@ -25,7 +32,11 @@ from ..timedomain.recovery import (
     classify,
 )
 from ..timedomain.simulate import Simulation, simulate
-from ..workflow.budget import recovery_command_cost, simulate_command_cost
+from ..workflow.budget import (
+    recovery_command_cost,
+    simulate_command_cost,
+    simulate_system_command_cost,
+)
 from ..workflow.schema import default, nonlinear_relations, schema_range
 from .args import (
     MAX_EXO_GAIN,
@@ -39,6 +50,13 @@ from .args import (
     emit,
     from_schema,
     output_file,
+)
+from .models import (
+    add_model_options,
+    model_chosen,
+    model_description,
+    model_system,
+    require_reflex,
 )
 
 __all__ = ["register"]
@@ -145,6 +163,16 @@ def _json_list(a: np.ndarray) -> list:
 def _simulate(args: argparse.Namespace) -> int:
     from ..study.sway import trajectory_dataset  # xarray: on first use
 
+    if model_chosen(args):
+        return _simulate_model(args)
+    require_reflex(args)
+    for flag, value in (("--x0", args.x0), ("--output", args.output)):
+        if value is not None:
+            raise UsageError(f"{flag}: needs --model or --model-file")
+    if args.theta0 is None:
+        args.theta0 = default("nonlinear.sway")["theta0"]
+    if args.omega0 is None:
+        args.omega0 = 0.0
     model, gains = _model(args)
     _relations(args, window="window", sway__t_end="t_end")
     _relations(args, decision_margin="margin", theta_fall="theta_fall")
@@ -196,6 +224,182 @@ def _simulate(args: argparse.Namespace) -> int:
             else f"final amplitude {final:.3g} rad over the last {crit.window:g} s"
         )
         + f"; half-step error estimate {float(err):.2g} rad"
+    )
+    emit(args, payload, text)
+    return 0
+
+
+def _state_vector(text: str) -> list[float]:
+    """``--x0``: a JSON list of finite numbers."""
+    import json
+
+    try:
+        value = json.loads(text)
+    except json.JSONDecodeError:
+        value = None
+    ok = (
+        isinstance(value, list)
+        and value
+        and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in value)
+    )
+    if not ok or not all(math.isfinite(v) for v in value):
+        raise argparse.ArgumentTypeError(
+            f"expected a JSON list of finite numbers (the held state), got {text!r}"
+        )
+    return [float(v) for v in value]
+
+
+def _model_start(args: argparse.Namespace, system):
+    """The held state, push, output and command of a model run (docs/model.md)."""
+    from ..model.modelfile import read_model_file
+
+    if args.x0 is not None:
+        for flag, value in (("--theta0", args.theta0), ("--omega0", args.omega0)):
+            if value is not None:
+                raise UsageError(
+                    f"{flag}: --x0 gives the whole held state; drop {flag}"
+                )
+        if len(args.x0) != system.n:
+            raise UsageError(
+                f"--x0: got {len(args.x0)} numbers; the model has {system.n} states"
+            )
+    theta0 = default("nonlinear.sway")["theta0"] if args.theta0 is None else args.theta0
+    if args.model_file is not None:
+        if args.output not in (None, "theta"):
+            raise UsageError(
+                f"--output {args.output}: a model file defines one output (output.c)"
+            )
+        if args.omega0:
+            raise UsageError(
+                "--omega0: a model file names no velocity state; give the held state "
+                "with --x0"
+            )
+        mf = read_model_file(args.model_file)
+        return file_start(system, mf.output_c, theta0, args.x0)
+    start = model_start(
+        args.model,
+        dict(args.param),
+        system,
+        theta0,
+        args.omega0 or 0.0,
+        args.output or "theta",
+    )
+    if args.x0 is None:
+        return start
+    x = np.asarray(args.x0)
+    return Start(
+        x, np.zeros_like(x), start.output, start.command, float(start.output @ x)
+    )
+
+
+def _run_linear(system, start, crit: Criteria, step: float, dt_out):
+    try:
+        return simulate_linear(
+            system,
+            start.history,
+            start.push,
+            output=start.output,
+            t_end=crit.horizon,
+            max_step=step,
+            dt_out=dt_out,
+            theta_fall=crit.stop_angle,
+            window=crit.window,
+            command=start.command,
+        )
+    except ValueError as exc:
+        _no_common_step(exc, step)
+        raise
+
+
+def _simulate_model(args: argparse.Namespace) -> int:
+    """``simulate --linear`` on the model of ``--model``/``--model-file``."""
+    from ..spectrum.system import rightmost_system, verify_system
+    from ..study.sway import system_trajectory_dataset  # xarray: on first use
+
+    flag = "--model" if args.model is not None else "--model-file"
+    if not args.linear:
+        raise UsageError(
+            f"{flag}: needs --linear; the nonlinear muscle model (eqs. 17-22) is the "
+            "paper's body only (drop --model/--model-file for it)"
+        )
+    for opt, value, plain in (
+        ("--torque-limit", args.torque_limit, None),
+        ("--gravity", args.gravity, "linear"),
+        ("--velocity-model", args.velocity_model, "linear"),
+    ):
+        if value != plain:
+            raise UsageError(f"--linear switches every nonlinearity off; drop {opt}")
+    system = model_system(args)
+    if system.is_neutral:
+        raise UsageError(
+            "--model-file: the model is neutral (a term B x'(t - sigma)); the "
+            "time-domain solver takes retarded models only"
+        )
+    _relations(args, window="window", sway__t_end="t_end")
+    _relations(args, decision_margin="margin", theta_fall="theta_fall")
+    start = _model_start(args, system)
+    try:
+        _, cost = simulate_system_command_cost(
+            system, args.max_step, args.t_end, args.dt_out
+        )
+    except ValueError as exc:
+        _no_common_step(exc, args.max_step)
+        raise
+    check_limits(args, cost, "--t-end/--max-step/--dt-out")
+    crit = Criteria(args.theta_fall, args.t_end, args.window, args.margin)
+    a = _run_linear(system, start, crit, args.max_step, args.dt_out)
+    b = _run_linear(system, start, crit, a.step / 2, args.dt_out)
+    _finite_summaries(a, b)
+    codes, err = verified_outcome(a, b, start.lean, crit)
+    outcome = OUTCOMES[int(codes)]
+    r = rightmost_system(system)
+    check = verify_system(system, r)
+    alpha = float(r.spectral_abscissa)
+    stable = bool(r.stable) if bool(check.verified) else None
+    what = model_description(args)
+    if args.out:
+        tau_e = system.plane.tau if system.plane is not None else None
+        gains = (float(system.g1), float(system.g2))
+        ds = system_trajectory_dataset(
+            a, what, start, OUTCOMES.index(outcome), tau_e=tau_e, gains=gains
+        )
+        write_netcdf(ds, args.out)
+    payload = {
+        "time": _json_list(a.time),
+        "theta": _json_list(a.theta),
+        "omega": _json_list(a.omega),
+        "u": _json_list(a.u),
+        "T_e": _json_list(a.torque),
+        "outcome": outcome,
+        "model": "linear",
+        "step_s": a.step,
+        "fall_time_s": _json_list(a.fall_time)[0],
+        "max_abs_theta_rad": float(a.max_abs_theta),
+        "peak_rad": float(a.peak),
+        "final_amplitude_rad": _json_list(a.window_amplitude)[0],
+        "error_estimate_rad": _json_list(err)[0],
+        "linear_spectral_abscissa": alpha,
+        "linearly_stable": stable,
+        "linear_model": what,
+        "held_state": [float(v) for v in np.ravel(start.history)],
+        "output": args.output or "theta",
+    }
+    if args.out:
+        payload["out"] = str(args.out)
+    fall = payload["fall_time_s"]
+    final = payload["final_amplitude_rad"]
+    verdict = {True: "stable", False: "unstable", None: "unverified"}[stable]
+    text = (
+        f"linear {what['model']} model, step {a.step:g} s: {outcome}; largest "
+        f"|output| {float(a.max_abs_theta):.4g} rad (peaks after t = 0 up to "
+        f"{float(a.peak):.4g} rad); "
+        + (
+            f"falls at t = {fall:.4g} s"
+            if fall is not None
+            else f"final amplitude {final:.3g} rad over the last {crit.window:g} s"
+        )
+        + f"; half-step error estimate {float(err):.2g} rad; rightmost root "
+        f"Re = {alpha:.6g} 1/s ({verdict} by the root count)"
     )
     emit(args, payload, text)
     return 0
@@ -310,8 +514,8 @@ def _recovery(args: argparse.Namespace) -> int:
     return 0
 
 
-def _add_model(p: argparse.ArgumentParser) -> None:
-    add_reflex(p)
+def _add_model(p: argparse.ArgumentParser, *, reflex_required: bool = True) -> None:
+    add_reflex(p, defaults=None if reflex_required else (None, None, None))
     p.add_argument(
         "--tau-e",
         type=delay,
@@ -391,15 +595,17 @@ def _register_simulate(sub) -> None:
         help="sway of the nonlinear model after a held lean",
         description="Simulate the nonlinear model (eqs. 17-22 with an exoskeleton) "
         "from a held lean theta0 (or a push omega0) and classify the trajectory: "
-        "recovers, falls, bounded or undecided (docs/nonlinear.md).",
+        "recovers, falls, bounded or undecided (docs/nonlinear.md). With --linear "
+        "and --model or --model-file: any linear model (docs/model.md, 'In the "
+        "time domain'); theta is then the model's output.",
     )
-    _add_model(p)
+    _add_model(p, reflex_required=False)
+    add_model_options(p)
     d = default("nonlinear.sway")
     lean = schema_range("nonlinear.theta_fall").hi
     p.add_argument(
         "--theta0",
         type=bounded(lean),
-        default=d["theta0"],
         metavar="RAD",
         help=f"held lean in rad, within +-{lean:g} (the largest fall angle; default "
         f"{d['theta0']:g})",
@@ -407,10 +613,23 @@ def _register_simulate(sub) -> None:
     p.add_argument(
         "--omega0",
         type=bounded(MAX_PUSH),
-        default=0.0,
         metavar="RAD/S",
         help=f"angular velocity at t = 0 in rad/s, within +-{MAX_PUSH:g} (a push; "
         "default 0)",
+    )
+    p.add_argument(
+        "--x0",
+        type=_state_vector,
+        metavar="JSON",
+        help="with --model/--model-file: the whole held state x(t <= 0) as a JSON "
+        "list of n numbers (state order in docs/model.md), instead of "
+        "--theta0/--omega0",
+    )
+    p.add_argument(
+        "--output",
+        choices=OUTPUTS,
+        help="with --model: the recorded output, theta (the ankle angle; default) or "
+        "com-lean (the lean of the centre of mass, rad)",
     )
     _schema_option(p, "--t-end", "nonlinear.sway.t_end", "s", "S", "simulated time")
     _schema_option(p, "--dt-out", "nonlinear.sway.dt_out", "s", "S", "output step")

@@ -36,6 +36,7 @@ __all__ = [
     "assisted_gains",
     "most_damped_gains",
     "sway_dataset",
+    "system_trajectory_dataset",
     "trajectory_dataset",
 ]
 
@@ -324,6 +325,46 @@ def trajectory_dataset(
             "gravity": model.gravity,
             "theta0": float(theta0),
             "omega0": float(omega0),
+            "step": sim.step,
+            "outcome": OUTCOMES[outcome],
+            "Conventions": "CF-1.10",
+            **provenance_attrs(what="simulate"),
+        },
+    )
+
+
+def system_trajectory_dataset(
+    sim: Simulation,
+    description: Mapping[str, str],
+    start,
+    outcome: int,
+    *,
+    tau_e: float | None,
+    gains: tuple[float, float],
+) -> xr.Dataset:
+    """One trajectory of a linear model (``simulate --linear --model``): the
+    variables of :func:`trajectory_dataset` (``theta`` the model's output, rad),
+    the model and the held state in the attributes."""
+    dims = ("time",)
+    return xr.Dataset(
+        {
+            "theta": (dims, sim.theta, attrs("theta")),
+            "theta_dot": (dims, sim.omega, attrs("theta_dot")),
+            "activation": (dims, sim.u, attrs("activation")),
+            "exo_torque": (dims, sim.torque, attrs("exo_torque")),
+        },
+        coords={"time": ("time", sim.time, attrs("time"))},
+        attrs={
+            "title": "Trajectory of a linear delay model",
+            **dict(description),
+            "tau_e": math.nan if tau_e is None else float(tau_e),
+            "exoskeleton": int(tau_e is not None),
+            "Kpe": float(gains[0]),
+            "Kde": float(gains[1]),
+            "theta0": float(start.lean),
+            "held_state": np.asarray(start.history, float).ravel(),
+            "push": np.asarray(start.push, float),
+            "output_vector": np.asarray(start.output, float),
             "step": sim.step,
             "outcome": OUTCOMES[outcome],
             "Conventions": "CF-1.10",

@@ -37,6 +37,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -45,7 +46,14 @@ from .history import _Delay
 from .simulate import Simulation, _Recorder
 from .steps import StepGrid, delay_grid
 
-__all__ = ["simulate_linear", "system_grid"]
+__all__ = [
+    "OUTPUTS",
+    "Start",
+    "file_start",
+    "model_start",
+    "simulate_linear",
+    "system_grid",
+]
 
 
 def system_grid(system: DelaySystem, max_step: float, *outputs) -> StepGrid:
@@ -417,3 +425,123 @@ def _run_phase(terms, bt: _Batch, inputs, rec, h, steps, fall, final, n) -> None
             terms.keep(mask)
             inputs.resize(bt.size)
             rk.resize(bt.size)
+
+
+# ------------------------------------------------------------ the held lean
+#: Outputs of :func:`model_start`: the ankle angle (θ; θ1 of the double pendulum)
+#: or the lean of the centre of mass, :math:`x_{com}/h_{com}` (rad).
+OUTPUTS = ("theta", "com-lean")
+
+
+@dataclass(frozen=True, eq=False)
+class Start:
+    """The start of a linear run: held state, push, output and command.
+
+    Attributes
+    ----------
+    history : ndarray, (*batch, n)
+        The held state :math:`x_h`.
+    push : ndarray, (n,)
+        :math:`x(0) - x_h`.
+    output : ndarray, (n,)
+        :math:`c_y`.
+    command : (int, ndarray) or None
+        The recorded command (:func:`simulate_linear`).
+    lean : float
+        The held output :math:`c_y^\\mathsf{T}x_h` (the reference of
+        :func:`.recovery.classify`), rad.
+    """
+
+    history: np.ndarray
+    push: np.ndarray
+    output: np.ndarray
+    command: tuple[int, np.ndarray] | None
+    lean: float
+
+
+def _rest(system: DelaySystem, x: np.ndarray, held: Sequence[int]) -> np.ndarray:
+    """``x`` with the states not in ``held`` at rest under the held history:
+    their rows of :math:`(A_0 + \\sum_k A_k - b(g_1c_1 + g_2c_2)^\\mathsf{T})x = 0`
+    (a lag state at the value its delayed input holds it at)."""
+    n = system.n
+    free = [i for i in range(n) if i not in held]
+    if not free:
+        return x
+    M = system.A0 + np.sum(system.A, axis=-3) - system.plane_matrix()
+    f, h = np.array(free), np.array(list(held))
+    rhs = -(M[..., f[:, None], h] @ x[h])
+    out = np.array(np.broadcast_to(x, (*system.shape, n)))
+    out[..., f] = np.linalg.solve(M[..., f[:, None], f], rhs[..., None])[..., 0]
+    return out
+
+
+def model_start(
+    name: str,
+    params,
+    system: DelaySystem,
+    theta0: float,
+    omega0: float = 0.0,
+    output: str = "theta",
+) -> Start:
+    """The held lean :math:`\\theta_0` and push :math:`\\omega_0` of a built-in model.
+
+    ``paper``, ``activation``: :math:`x_h = (\\theta_0, 0)`, a lag state (the
+    exoskeleton torque :math:`T_e` of ``tau_d > 0``, the muscle torque
+    :math:`T_m`) at the value the held history holds it at (:math:`K_{pe}\\theta_0`,
+    :math:`S\\bar K_{pb}\\theta_0`); the push adds :math:`\\omega_0` to ω; the
+    command is the reflex activation :math:`\\bar K_{pb}\\theta + \\bar K_{db}
+    \\omega` at :math:`t - \\tau_b`. ``double-pendulum``: the body leans as one,
+    :math:`\\theta_1 = \\theta_2 = \\theta_0` (hip angle 0), the push
+    :math:`\\dot\\theta_1 = \\dot\\theta_2 = \\omega_0`, no command. The output
+    ``theta`` is θ (θ1), ``com-lean`` the lean of the centre of mass (θ for the
+    single segment; :math:`((m_1c_1 + m_2L_1)\\theta_1 + m_2c_2\\theta_2) /
+    (m_1c_1 + m_2(L_1 + c_2))`, which is :math:`\\theta_0` for the held lean).
+    """
+    from ..model.bodies import model_parameters, segments_from_body
+
+    if output not in OUTPUTS:
+        raise ValueError(f"output: got {output!r}; must be one of {OUTPUTS}")
+    p = model_parameters(name, params)
+    n = system.n
+    x = np.zeros(n)
+    push = np.zeros(n)
+    c = np.eye(n)[0]
+    command = None
+    if name == "double-pendulum":
+        x[:2] = theta0
+        push[2:] = omega0
+        held = range(4)
+        if output == "com-lean":
+            seg = segments_from_body(p["body_mass"], p["height"])
+            seg.update({k: p[k] for k in seg if p[k] is not None})
+            m1, c1, L1, m2, c2 = (seg[k] for k in ("m1", "c1", "L1", "m2", "c2"))
+            c = np.array([m1 * c1 + m2 * L1, m2 * c2, 0.0, 0.0])
+            c /= m1 * c1 + m2 * (L1 + c2)
+    else:
+        x[0] = theta0
+        push[1] = omega0
+        held = (0, 1)
+        v = np.zeros(n)
+        v[:2] = p["Kpb"], p["Kdb"]
+        command = (0, v)
+    return Start(_rest(system, x, held), push, c, command, float(theta0))
+
+
+def file_start(
+    system: DelaySystem, output_c, theta0: float | None = None, x0=None
+) -> Start:
+    """The held state of a model file: ``x0`` (n numbers), or the least-norm
+    state with output :math:`\\theta_0`, :math:`x_h = \\theta_0 c_y/|c_y|^2`;
+    no push, no command."""
+    c = np.asarray(output_c, dtype=float)
+    if x0 is None:
+        if theta0 is None:
+            raise ValueError("theta0 or x0: the held state needs one of them")
+        x = float(theta0) * c / float(c @ c)
+    else:
+        x = np.asarray(x0, dtype=float)
+        if x.shape != (system.n,) or not np.all(np.isfinite(x)):
+            raise ValueError(
+                f"x0: got {x0!r}; must be {system.n} finite numbers (the held state)"
+            )
+    return Start(x, np.zeros(system.n), c, None, float(c @ x))

@@ -14,7 +14,9 @@ The commands ``simulate`` and ``recovery`` are held to the same limits:
 :func:`simulate_command_cost` and :func:`recovery_command_cost` count their
 integration steps from the step grid (about ``2e-4 s + 5e-8 s × batch`` each) and
 their memory (ring buffers, output series, JSON) before anything is integrated,
-and :func:`check_command` says which limit a call would exceed.
+and :func:`check_command` says which limit a call would exceed;
+:func:`simulate_system_command_cost` does the same for ``simulate --linear`` on a
+vector model (about ``2.5e-4 s + 6e-8 s × batch × n`` per step for n states).
 """
 
 from __future__ import annotations
@@ -27,6 +29,7 @@ from typing import Any
 import numpy as np
 
 from ..timedomain.basin import CYCLE_SAMPLE
+from ..timedomain.linear import system_grid
 from ..timedomain.steps import step_grid
 
 __all__ = [
@@ -35,10 +38,12 @@ __all__ = [
     "check_budget",
     "check_command",
     "estimate",
+    "linear_simulation_cost",
     "nonlinear_estimate",
     "recovery_command_cost",
     "recovery_job_cost",
     "simulate_command_cost",
+    "simulate_system_command_cost",
     "simulation_cost",
 ]
 
@@ -225,6 +230,48 @@ def simulate_command_cost(model, max_step: float, t_end: float, dt_out: float):
     cost = simulation_cost(model, max_step, t_end, 1, dt_out) + simulation_cost(
         model, h / 2, t_end, 1, dt_out
     )
+    outputs = math.floor(t_end / dt_out + 1e-9) + 1
+    memory = COMMAND_BASE_MB + cost.memory_mb + outputs * OUTPUT_BYTES / 1e6
+    return h, RunCost(cost.steps, cost.cpu_hours, memory)
+
+
+#: Seconds per integration step of :func:`~delaystab.timedomain.linear.
+#: simulate_linear` for b trajectories of n states: ``a + b n c`` (measured at
+#: 130-220 µs for one trajectory, 500-650 µs for 2000 of 2-4 states, one thread).
+LINEAR_STEP_SECONDS = (2.5e-4, 6e-8)
+#: Bytes per state entry of the linear simulator's ring: x and both limits of x'.
+LINEAR_RING_BYTES = 24
+
+
+def linear_simulation_cost(
+    system, max_step: float, t_end: float, batch: int, *outputs: float | None
+) -> RunCost:
+    """What :func:`~delaystab.timedomain.linear.simulate_linear` asks for ``batch``
+    trajectories of ``system`` (n states): the steps of its grid
+    (:func:`~delaystab.timedomain.linear.system_grid`), CPU time
+    :math:`n_{steps}(a + b n c)` (:data:`LINEAR_STEP_SECONDS`), memory the ring
+    of :math:`\\tau_{max}/h_{fine}` entries of n states per trajectory."""
+    grid = system_grid(system, max_step, *outputs)
+    coarse = math.ceil(t_end / grid.coarse - 1e-9)
+    steps = coarse + min(grid.switch, coarse) * (grid.ratio - 1)
+    a, c = LINEAR_STEP_SECONDS
+    seconds = steps * (a + c * batch * system.n)
+    tau = system.tau_max
+    depth = grid.ratio * (math.ceil(tau / grid.coarse) + 2) + 1
+    memory = depth * batch * system.n * LINEAR_RING_BYTES / 1e6
+    return RunCost(steps, seconds / 3600.0, memory)
+
+
+def simulate_system_command_cost(system, max_step: float, t_end: float, dt_out: float):
+    """``simulate --linear`` on a model: :func:`simulate_command_cost` for the
+    vector simulator (the run and its check at half the step, with outputs).
+
+    Returns (the step of the first run, the cost).
+    """
+    h = system_grid(system, max_step, dt_out).coarse
+    cost = linear_simulation_cost(
+        system, max_step, t_end, 1, dt_out
+    ) + linear_simulation_cost(system, h / 2, t_end, 1, dt_out)
     outputs = math.floor(t_end / dt_out + 1e-9) + 1
     memory = COMMAND_BASE_MB + cost.memory_mb + outputs * OUTPUT_BYTES / 1e6
     return h, RunCost(cost.steps, cost.cpu_hours, memory)
