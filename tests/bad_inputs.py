@@ -434,4 +434,35 @@ BAD_CLI = [
         "sway-stats --model double-pendulum --kdb 1",
         "--kdb",
     ),
+    (
+        "simulate: a linear model without --linear",
+        "simulate --model activation",
+        "--model: needs --linear",
+    ),
+    (
+        "simulate: a held state of the wrong length",
+        "simulate --model paper --linear --x0 '[0.1, 0, 0]'",
+        "--x0",
+    ),
+    (
+        "simulate: a held state and a lean at once",
+        "simulate --model paper --linear --x0 '[0.1, 0]' --theta0 0.1",
+        "--theta0",
+    ),
+    (
+        "simulate: a held state on the scalar path",
+        "simulate --tau-b 0.2 --kpb 2.13 --kdb 0.69 --linear --x0 '[0.1, 0]'",
+        "--x0",
+    ),
+    (
+        "simulate: a push on a model file",
+        "simulate --model-file config/models/eq27.yaml --linear --omega0 0.1",
+        "--omega0",
+    ),
+    (
+        "simulate: a model run beyond the CPU limit",
+        "simulate --model double-pendulum --linear --max-step 1e-5 --t-end 600 "
+        "--max-cpu-hours 0.01",
+        "limits.max_cpu_hours",
+    ),
 ]
