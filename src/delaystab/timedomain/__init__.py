@@ -3,6 +3,8 @@
 * :mod:`.model`: the model (eqs. 17–22 with an exoskeleton) and a batch of gains;
 * :mod:`.steps`: the step grid and the Hermite interpolation of the history;
 * :mod:`.simulate`: the batched fixed-step integrator;
+* :mod:`.linear`: the same integrator for any retarded linear
+  :class:`~delaystab.model.system.DelaySystem`, and the held lean of each model;
 * :mod:`.recovery`: outcomes of a trajectory (recovers, falls, bounded) and
   limit cycles;
 * :mod:`.basin`: the recovery basin (largest recovering lean), vectorized over
@@ -12,6 +14,7 @@ Built on :mod:`delaystab.model` (constants, eq. 27); knows no files or workflows
 """
 
 from .basin import BASIN_STATUS, BasinResult, recovery_basin, scan_leans
+from .linear import simulate_linear
 from .model import GRAVITY_MODELS, VELOCITY_MODELS, Gains, NonlinearModel
 from .recovery import OUTCOMES, Criteria, LimitCycle, classify, limit_cycle
 from .simulate import Simulation, simulate
@@ -34,4 +37,5 @@ __all__ = [
     "recovery_basin",
     "scan_leans",
     "simulate",
+    "simulate_linear",
 ]
