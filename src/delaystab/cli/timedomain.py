@@ -311,6 +311,31 @@ def _run_linear(system, start, crit: Criteria, step: float, dt_out):
         raise
 
 
+def _model_summary(args: argparse.Namespace, system, what: dict) -> dict:
+    """The model of a run for its JSON: the description, every parameter of a
+    built-in model (defaults filled in; null where derived) and the plane."""
+    from ..model.bodies import model_parameters
+    from .models import REFLEX_OPTIONS
+
+    out: dict = dict(what)
+    if args.model is not None:
+        params = dict(args.param)
+        for attr, _, name in REFLEX_OPTIONS:
+            if getattr(args, attr, None) is not None:
+                params[name] = getattr(args, attr)
+        out["parameters"] = {
+            k: None if v is None else np.asarray(v).tolist()
+            for k, v in model_parameters(args.model, params).items()
+        }
+    p = system.plane
+    out["plane"] = (
+        None
+        if p is None
+        else {"tau": p.tau, "gains": [float(system.g1), float(system.g2)]}
+    )
+    return out
+
+
 def _simulate_model(args: argparse.Namespace) -> int:
     """``simulate --linear`` on the model of ``--model``/``--model-file``."""
     from ..spectrum.system import rightmost_system, verify_system
@@ -380,7 +405,7 @@ def _simulate_model(args: argparse.Namespace) -> int:
         "error_estimate_rad": _json_list(err)[0],
         "linear_spectral_abscissa": alpha,
         "linearly_stable": stable,
-        "linear_model": what,
+        "linear_model": _model_summary(args, system, what),
         "held_state": [float(v) for v in np.ravel(start.history)],
         "output": args.output or "theta",
     }

@@ -75,6 +75,9 @@ def test_the_double_pendulum_recovers_and_falls_with_its_verdict(tmp_path):
     assert ok["held_state"] == [0.05, 0.05, 0.0, 0.0]
     assert ok["linear_spectral_abscissa"] == pytest.approx(-1.6909, abs=1e-4)
     assert set(ok["u"]) == {None}  # no scalar activation
+    model = ok["linear_model"]
+    assert model["model"] == "double-pendulum" and model["plane"] is None
+    assert model["parameters"]["tau_b"] == 0.1 and model["parameters"]["m1"] is None
     with xr.open_dataset(tmp_path / "dp.nc") as ds:
         np.testing.assert_allclose(ds.theta.values, ok["theta"])
         for name in ("theta", "theta_dot", "activation", "exo_torque", "time"):
