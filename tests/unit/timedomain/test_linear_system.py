@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import importlib
 import math
+import tracemalloc
 from pathlib import Path
 
 import numpy as np
@@ -307,3 +308,19 @@ def test_the_cost_estimate_counts_the_steps(monkeypatch):
                         max_step=max_step, dt_out=0.01)  # fmt: skip
         cost = linear_simulation_cost(system, max_step, 2.0, 1, 0.01)
         assert calls[0] == cost.steps
+
+
+def test_the_ring_memory_is_what_the_estimate_says():
+    b, max_step = 400, 2e-4
+    system = build_model("double-pendulum", {}, tau_e=None)
+    x0 = np.tile([0.01, 0.01, 0.0, 0.0], (b, 1))
+    cost = linear_simulation_cost(system, max_step, 0.002, b)
+    tracemalloc.start()
+    try:
+        simulate_linear(system, x0, output=np.eye(4)[0], t_end=0.002, max_step=max_step)
+        _, peak = tracemalloc.get_traced_memory()
+    finally:
+        tracemalloc.stop()
+    ring = cost.memory_mb * 1e6
+    assert ring > 10e6  # the ring dominates what is held
+    assert 0.9 * ring < peak < 1.5 * ring
