@@ -414,8 +414,9 @@ def _simulate_model(args: argparse.Namespace) -> int:
     fall = payload["fall_time_s"]
     final = payload["final_amplitude_rad"]
     verdict = {True: "stable", False: "unstable", None: "unverified"}[stable]
+    label = f"{args.model} model" if args.model else f"model {args.model_file}"
     text = (
-        f"linear {what['model']} model, step {a.step:g} s: {outcome}; largest "
+        f"linear {label}, step {a.step:g} s: {outcome}; largest "
         f"|output| {float(a.max_abs_theta):.4g} rad (peaks after t = 0 up to "
         f"{float(a.peak):.4g} rad); "
         + (
