@@ -232,6 +232,30 @@ def test_long_runs_decay_and_grow_at_the_rightmost_root(
     assert _prony_rate(s.time[late], s.theta[late]) == pytest.approx(alpha, abs=1e-3)
 
 
+@pytest.mark.slow
+@pytest.mark.parametrize("gains", [(300.0, 100.0), (0.0, 0.0)])
+def test_two_delays_a_mass_matrix_and_a_plane_off_the_grid(gains):
+    """A system no built-in model is: two reflex delays, E != I, the plane delay
+    0.071 s off the coarse grid; its rate is its verified rightmost root."""
+    system = DelaySystem(
+        [[0.0, 1.0], [9.81, 0.0]],
+        (0.2, 0.05),
+        [[[0, 0], [-11.1328, -3.6064]], [[0, 0], [-2.0, -0.5]]],
+        E=[[1.0, 0.0], [0.0, 2.0]],
+        plane=GainPlane(0.071, (0, 1 / 30), (1, 0), (0, 1)),
+        gains=gains,
+    )
+    r = rightmost_system(system)
+    assert bool(verify_system(system, r).verified)
+    alpha = float(r.spectral_abscissa)
+    t_end = 20.0 if alpha > 0.5 else 40.0
+    s = simulate_linear(
+        system, [0.05, 0.0], output=[1, 0], t_end=t_end, max_step=0.005, dt_out=0.05
+    )
+    late = s.time >= t_end / 2
+    assert _prony_rate(s.time[late], s.theta[late]) == pytest.approx(alpha, abs=1e-3)
+
+
 def test_held_states_are_at_rest():
     """The lag states hold the value their delayed input holds them at: the
     muscle torque S K_pb theta0, the exoskeleton torque K_pe theta0."""
