@@ -23,8 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import root as solve
 
-from .kernels import active_equations, solve_active
-from .structure import ExoPlane, scan_roots
+from .structure import DesignPlane, scan_roots
 
 __all__ = [
     "ActiveSet",
@@ -91,7 +90,7 @@ def kind_name(s: ActiveSet) -> str:
 
 
 def triple_roots(
-    plane: ExoPlane, lo: float, hi: float, n: int = 600
+    plane: DesignPlane, lo: float, hi: float, n: int = 600
 ) -> list[Candidate]:
     """Every triple real root σ ∈ [lo, hi]: :math:`G''(\\sigma) = 0`,
     :math:`K_{de} = J G'(\\sigma)`, :math:`K_{pe} = J(G - \\sigma G')`."""
@@ -99,11 +98,11 @@ def triple_roots(
     for s in scan_roots(lambda x: plane.G(x, 2)[2].real, lo, hi, n):
         kpe, kde = plane.line_through(s)
         out.append(_candidate(plane, kpe, kde, s, ActiveSet(3, ())))
-    return out
+    return [c for c in out if plane.accepts(c.residual)]
 
 
 def edge_double_roots(
-    plane: ExoPlane, lo: float, hi: float, n: int = 600
+    plane: DesignPlane, lo: float, hi: float, n: int = 600
 ) -> list[Candidate]:
     """Double real roots σ ∈ [lo, hi] on the edges K_de = 0 and K_pe = 0.
 
@@ -119,10 +118,10 @@ def edge_double_roots(
     for s in scan_roots(lambda x: _tangent_offset(plane, x) - ox, lo, hi, n):
         _, kde = plane.axes.to_user(ox, plane.G(s, 1)[1].real)
         out.append(_candidate(plane, 0.0, float(kde), s, ActiveSet(2, (), ("Kpe",))))
-    return out
+    return [c for c in out if plane.accepts(c.residual)]
 
 
-def _tangent_offset(plane: ExoPlane, x):
+def _tangent_offset(plane: DesignPlane, x):
     g = plane.G(x, 1).real
     return g[0] - x * g[1]
 
@@ -135,19 +134,10 @@ def _candidate(plane, kpe, kde, sigma, s: ActiveSet) -> Candidate:
 def _equations(plane, kpe, kde, sigma, omegas, s: ActiveSet) -> np.ndarray:
     """The residuals of an active set at (σ, ω_j, gains) in 1/s² (real vector):
     Re Δ⁽ⁿ⁾(σ) for n < ``s.real``, then Re and Im Δ⁽ⁿ⁾(σ + iω_j) for n < p_j
-    (:func:`.kernels.active_equations`; the reference is
+    (:meth:`.structure.DesignPlane.equations`: for eq. 27
+    :func:`.kernels.active_equations`, whose reference is
     :func:`delaystab.design.reference.equations`)."""
-    x, y = (float(v) for v in plane.axes.to_model(kpe, kde))
-    return active_equations(
-        *plane.rest_arrays,
-        plane.tau,
-        x,
-        y,
-        float(sigma),
-        np.asarray(omegas, dtype=float),
-        s.real,
-        np.asarray(s.pairs, dtype=np.int64),
-    )
+    return plane.equations(kpe, kde, sigma, omegas, s.real, s.pairs)
 
 
 def active_set(
@@ -177,7 +167,7 @@ def active_set(
 
 
 def refine(
-    plane: ExoPlane,
+    plane: DesignPlane,
     kpe: float,
     kde: float,
     s: ActiveSet,
@@ -192,27 +182,23 @@ def refine(
     and a set one condition short of square is solved in the rest (a point of a
     one-parameter family, see :mod:`~delaystab.design.valley`). First by the
     compiled Newton iteration with the analytic Jacobian
-    (:func:`.kernels.solve_active`); only where that does not converge (residual
-    above 1e-9), by MINPACK's hybrid method (:func:`_refine_hybrd`, the former
-    sole path). ``None`` unless it converges with residuals ≤ 1e-10 and every
-    ω_j > 0.
+    (:func:`.kernels.solve_active`, eq. 27 only); only where that does not
+    converge (residual above 1e-9) or has no compiled form (a vector system), by
+    MINPACK's hybrid method (:func:`_refine_hybrd`). ``None`` unless it
+    converges with residuals ≤ 1e-10 and every ω_j > 0.
     """
     if s.conditions != 3 - len(s.fixed) - fix_sigma:
         return None
     free = tuple(g not in s.fixed for g in ("Kpe", "Kde"))
     start = [v for v, f in zip((kpe, kde), free, strict=True) if f]
     z0 = np.array([*([] if fix_sigma else [sigma]), *omegas, *start], dtype=float)
-    z, res = solve_active(
-        *plane.rest_arrays,
-        plane.tau,
-        *(float(v) for v in plane.axes.scale),
-        *(float(v) for v in plane.axes.offset),
+    z, res = plane.solve_active(
         z0,
         float(sigma) if fix_sigma else float("nan"),
         len(omegas),
         s.real,
-        np.asarray(s.pairs, dtype=np.int64),
-        np.asarray(free, dtype=np.int64),
+        s.pairs,
+        free,
         _NEWTON_ITERATIONS,
     )
     if np.isfinite(res) and res <= 1e-9:
@@ -230,7 +216,8 @@ _NEWTON_ITERATIONS = 40
 def _accepted(plane, s, sigma, z, free, nw: int, fix_sigma: bool):
     """The candidate at unknowns ``z`` (σ unless ``fix_sigma``, the ``nw`` ω_j,
     the gains flagged ``free``), of either solver, if its residuals
-    (:func:`_equations`) are at most 1e-10 and every ω_j > 0, else ``None``."""
+    (:func:`_equations`) are at most 1e-10 (times the plane's
+    ``residual_scale``) and every ω_j > 0, else ``None``."""
     n_s = 0 if fix_sigma else 1
     sg = float(sigma) if fix_sigma else float(z[0])
     ws = np.asarray(z[n_s : n_s + nw], dtype=float)
@@ -238,14 +225,15 @@ def _accepted(plane, s, sigma, z, free, nw: int, fix_sigma: bool):
     kpe, kde = (float(next(gains)) if f else 0.0 for f in free)
     with np.errstate(all="ignore"):
         res = float(np.max(np.abs(_equations(plane, kpe, kde, sg, ws, s))))
-    if not (np.isfinite(res) and res <= 1e-10 and np.all(ws > 1e-9)):
+    limit = 1e-10 * plane.residual_scale
+    if not (np.isfinite(res) and res <= limit and np.all(ws > 1e-9)):
         return None
     roots = (complex(sg),) * (s.real > 0) + tuple(complex(sg, w) for w in ws)
     return Candidate(kpe, kde, sg, roots, kind_name(s), res)
 
 
 def _refine_hybrd(
-    plane: ExoPlane,
+    plane: DesignPlane,
     kpe: float,
     kde: float,
     s: ActiveSet,

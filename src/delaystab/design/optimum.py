@@ -22,10 +22,11 @@ from __future__ import annotations
 import numpy as np
 
 from ..geometry.outline import padded_window
-from ..geometry.regions import StableRegion, exoskeleton_region
+from ..geometry.regions import StableRegion, exoskeleton_region, stable_region
 from ..model.models import BodyConstants
-from ..spectrum.charpoly import count_galerkin_right
-from ..spectrum.rightmost import rightmost
+from ..model.system import DelaySystem
+from ..spectrum.planemap import margin_map
+from ..spectrum.system import DEFAULT_NODES
 from .multiple import (
     ActiveSet,
     Candidate,
@@ -36,15 +37,15 @@ from .multiple import (
     triple_roots,
 )
 from .results import Optimum
-from .structure import ExoPlane, exo_plane
+from .structure import DesignPlane, SystemPlane, exo_plane, system_plane
 from .valley import follow_real_pair, follow_valley
-from .verify import certify, verified_abscissa
 
-__all__ = ["optimal_gains", "pattern_search", "pattern_searches"]
-
-#: A stencil point is skipped when a Galerkin eigenvalue lies right of the best
-#: value t + this · (1 + |t|): beyond the Galerkin error of the rightmost root.
-_EXCLUDE_MARGIN = 1e-6
+__all__ = [
+    "optimal_gains",
+    "optimal_gains_system",
+    "pattern_search",
+    "pattern_searches",
+]
 
 #: A search has converged when its stencil's half-width is below this relative to
 #: the gains (its end is then solved exactly by the active set found there).
@@ -165,13 +166,29 @@ def _fixed(kpe: float, kde: float, window: str) -> tuple[str, ...]:
     return tuple(n for n, v in (("Kpe", kpe), ("Kde", kde)) if v == 0.0)
 
 
-def _start_map(plane, region: StableRegion, window, grid, modes):
-    """α on a ``grid`` × ``grid`` map over the stable set's padded bounding box."""
+def _start_axes(region: StableRegion, window, grid):
+    """The axes of a ``grid`` × ``grid`` map over the stable set's padded
+    bounding box."""
     box = region.frame if region.empty else region.bbox
     x0, x1, y0, y1 = padded_window(box, nonnegative=window == "first-quadrant")
-    kpe, kde = np.linspace(x0, x1, grid), np.linspace(y0, y1, grid)
+    return np.linspace(x0, x1, grid), np.linspace(y0, y1, grid)
+
+
+def _start_map(plane, region: StableRegion, window, grid, modes):
+    """α on a ``grid`` × ``grid`` map over the stable set's padded bounding box."""
+    kpe, kde = _start_axes(region, window, grid)
     P, D = np.meshgrid(kpe, kde, indexing="ij")
-    return kpe, kde, verified_abscissa(plane.model(P, D), modes)
+    return kpe, kde, plane.abscissa(P, D, modes)
+
+
+def _start_map_system(plane: SystemPlane, region: StableRegion, window, grid, nodes):
+    """:func:`_start_map` of a vector system by the certified tracking of
+    :func:`~delaystab.spectrum.planemap.margin_map` (+inf where not verified)."""
+    kpe, kde = _start_axes(region, window, grid)
+    x, y = plane.axes.to_model(kpe, kde)
+    m = margin_map(plane.system, x, y, nodes)
+    alpha = np.where(m.verified, m.result.spectral_abscissa, np.inf)
+    return kpe, kde, alpha
 
 
 def _local_minima(alpha: np.ndarray, n: int) -> list[tuple[int, int]]:
@@ -191,22 +208,14 @@ def _local_minima(alpha: np.ndarray, n: int) -> list[tuple[int, int]]:
     return [(int(i), int(j)) for i, j in idx]
 
 
-def _searched(plane: ExoPlane, kpe, kde, alpha, window, modes, rounds, starts):
+def _searched(plane: DesignPlane, kpe, kde, alpha, window, modes, rounds, starts):
     """Pattern searches from the best local minima of the map, and the exact
     multiple-root points their ends lead to."""
     lower, upper = _bounds(window)
     step = np.array([np.ptp(kpe), np.ptp(kde)]) / max(len(kpe) - 1, 1)
 
     def f(u, v):
-        return verified_abscissa(plane.model(u, v), modes)
-
-    def worse(u, v, t):
-        # Galerkin eigenvalues clearly right of t: more than at the search's
-        # centre (where any are spurious: its α is t) means α > t, unless a
-        # spurious one crossed the line in between
-        margin = _EXCLUDE_MARGIN * (1.0 + np.abs(t))
-        # (-1 where undetermined: such a point is evaluated)
-        return count_galerkin_right(plane.model(u, v), modes, t + margin)
+        return plane.abscissa(u, v, modes)
 
     starts_ij = _local_minima(alpha, starts)
     x0s = [(kpe[i], kde[j]) for i, j in starts_ij]
@@ -234,7 +243,7 @@ def _searched(plane: ExoPlane, kpe, kde, alpha, window, modes, rounds, starts):
         upper,
         points=5,
         rounds=rounds,
-        worse=worse,
+        worse=plane.worse(modes),
     )
     out = []
     for x, fx in zip(xs, fxs, strict=True):
@@ -246,13 +255,12 @@ def _searched(plane: ExoPlane, kpe, kde, alpha, window, modes, rounds, starts):
     return out
 
 
-def _exact_near(plane: ExoPlane, x, fx, window, modes) -> list[Candidate]:
+def _exact_near(plane: DesignPlane, x, fx, window, modes) -> list[Candidate]:
     """Square active sets at a searched point, solved; a set one condition short
     is a valley, followed to its end (:func:`.valley.follow_valley`)."""
     if not np.isfinite(fx):
         return []
-    r = rightmost(plane.model(x[0], x[1]), modes, k=6, candidates=8)
-    roots = np.asarray(r.roots)
+    roots = plane.roots(x[0], x[1], modes)
     fixed = _fixed(float(x[0]), float(x[1]), window)
     out, tried = [], set()
     for tol in (1e-6, 1e-4, 1e-3, 1e-2):
@@ -331,6 +339,45 @@ def optimal_gains(
                 Kpb_bar, Kdb_bar, tau_b, tau_e, window=window, constants=constants
             )
         start_map = _start_map(plane, region, window, grid, modes)
+    return _optimize(plane, start_map, window, modes, rounds, starts)
+
+
+def optimal_gains_system(
+    system: DelaySystem,
+    *,
+    window: str = "first-quadrant",
+    grid: int,
+    rounds: int,
+    starts: int = 3,
+    start_map: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None,
+    region: StableRegion | None = None,
+    nodes: int = DEFAULT_NODES,
+) -> Optimum:
+    """:func:`optimal_gains` for any vector system with a PD gain plane.
+
+    The same algorithm on the :class:`~delaystab.design.structure.SystemPlane` of
+    ``system`` (its plane gains, e.g. :math:`(K_{pe}, K_{de})` of the built-in
+    models, are the searched gains; its plane delay is τ_e): the start map by
+    :func:`~delaystab.spectrum.planemap.margin_map` over the exact stable set's
+    window (:func:`~delaystab.geometry.regions.stable_region`), the rightmost
+    roots by :func:`~delaystab.spectrum.system.rightmost_system` with ``nodes``
+    collocation intervals, the certificate by the count on det Δ.
+
+    Raises
+    ------
+    ValueError
+        If the system is a batch, has no plane or its plane is not a PD plane.
+    """
+    plane = system_plane(system)
+    if start_map is None:
+        if region is None:
+            region = stable_region(plane.system, None, window=window, axes=plane.axes)
+        start_map = _start_map_system(plane, region, window, grid, nodes)
+    return _optimize(plane, start_map, window, nodes, rounds, starts)
+
+
+def _optimize(plane: DesignPlane, start_map, window, modes, rounds, starts) -> Optimum:
+    """The candidates of :func:`optimal_gains` from a start map, and the best."""
     kpe, kde, alpha = (np.asarray(a, float) for a in start_map)
     lo = float(np.nanmin(np.where(np.isfinite(alpha), alpha, np.nan))) - 5.0
     exact = (*triple_roots(plane, lo, 2.0), *edge_double_roots(plane, lo, 2.0))
@@ -355,7 +402,7 @@ def _without_duplicates(points: list) -> list:
     return [p for p in points if p[0] == "exact" or not found(p)]
 
 
-def _best(plane: ExoPlane, points, window: str, modes: int) -> Optimum:
+def _best(plane: DesignPlane, points, window: str, modes: int) -> Optimum:
     """The candidate of smallest certified α.
 
     Candidates are ranked by the verified α, an exact multiple root by its σ
@@ -366,7 +413,7 @@ def _best(plane: ExoPlane, points, window: str, modes: int) -> Optimum:
     """
     u = np.array([p[1] for p in points])
     v = np.array([p[2] for p in points])
-    alpha = verified_abscissa(plane.model(u, v), modes)
+    alpha = plane.abscissa(u, v, modes)
     rank = []
     for (what, _, _, sigma, _), a in zip(points, alpha, strict=True):
         tol = 1e-3 * (1 + abs(sigma))  # a cluster is resolved to ~(ε·scale)^(1/3)
@@ -380,9 +427,7 @@ def _best(plane: ExoPlane, points, window: str, modes: int) -> Optimum:
         what, kpe, kde, sigma, cand = points[k]
         if not np.isfinite(rank[k]):
             break
-        a, ver = certify(
-            plane.model(kpe, kde), sigma if what == "exact" else rank[k], modes
-        )
+        a, ver = plane.certify(kpe, kde, sigma if what == "exact" else rank[k], modes)
         if what == "exact" and a > sigma + 1e-3 * (1 + abs(sigma)):
             continue  # another root is the rightmost at these gains
         if ver.margin is not None and (best is None or a < best[0]):
@@ -392,7 +437,7 @@ def _best(plane: ExoPlane, points, window: str, modes: int) -> Optimum:
             break
     if best is None:  # nothing certified: the best map point, as it is
         kpe, kde = points[0][1], points[0][2]
-        a, ver = certify(plane.model(kpe, kde), float(alpha[0]), modes)
+        a, ver = plane.certify(kpe, kde, float(alpha[0]), modes)
         best = (a, kpe, kde, ver, None)
     a, kpe, kde, ver, cand = best
     return _optimum(plane, kpe, kde, a, ver, cand, window, modes, len(points))
@@ -403,9 +448,9 @@ def _optimum(plane, kpe, kde, alpha, ver, cand, window, modes, n) -> Optimum:
         return Optimum(
             kpe, kde, alpha, cand.kind, ver, window, cand.residual, cand.roots, n
         )
-    r = rightmost(plane.model(kpe, kde), modes, k=6, candidates=8)
+    roots = plane.roots(kpe, kde, modes)
     s, _, _ = active_set(
-        np.asarray(r.roots),
+        roots,
         alpha,
         1e-6 * (1 + abs(alpha)),
         1e-2,
@@ -414,7 +459,7 @@ def _optimum(plane, kpe, kde, alpha, ver, cand, window, modes, n) -> Optimum:
     kind = kind_name(s) + " (local search)"
     roots = tuple(
         complex(z)
-        for z in np.asarray(r.roots)
+        for z in roots
         if np.isfinite(z) and z.real >= alpha - 1e-6 * (1 + abs(alpha))
     )
     return Optimum(kpe, kde, alpha, kind, ver, window, float("nan"), roots, n)

@@ -13,11 +13,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..spectrum.rightmost import rightmost
-from .kernels import real_pair_trace
 from .multiple import ActiveSet, Candidate, active_set, refine
-from .structure import ExoPlane
-from .verify import verified_abscissa
+from .structure import DesignPlane
 
 __all__ = ["follow_real_pair", "follow_valley"]
 
@@ -26,12 +23,12 @@ def _ok(plane, c: Candidate | None, window: str, modes: int) -> bool:
     """On the curve, in the window, and the tie is the rightmost."""
     if c is None or (window == "first-quadrant" and (c.Kpe < 0 or c.Kde < 0)):
         return False
-    a = float(verified_abscissa(plane.model(c.Kpe, c.Kde), modes))
+    a = float(plane.abscissa(c.Kpe, c.Kde, modes))
     return a <= c.sigma + 1e-7 * (1 + abs(c.sigma))
 
 
 def follow_valley(
-    plane: ExoPlane,
+    plane: DesignPlane,
     s: ActiveSet,
     start: Candidate,
     window: str,
@@ -82,7 +79,7 @@ def _at(plane, s: ActiveSet, prev: Candidate, sigma: float) -> Candidate | None:
 
 def _close(plane, end: Candidate, window: str, modes: int) -> Candidate | None:
     """The square active set at the end of a valley, solved from there."""
-    r = rightmost(plane.model(end.Kpe, end.Kde), modes, k=6, candidates=8)
+    roots = plane.roots(end.Kpe, end.Kde, modes)
     fixed = ()
     if window == "first-quadrant":
         tol = 1e-4 * max(abs(end.Kpe), abs(end.Kde), 1.0)
@@ -91,7 +88,7 @@ def _close(plane, end: Candidate, window: str, modes: int) -> Candidate | None:
         )
     for t in (1e-6, 1e-5, 1e-4, 1e-3):
         s, sigma, omegas = active_set(
-            np.asarray(r.roots), end.sigma, t * (1 + abs(end.sigma)), 1e-2, fixed
+            roots, end.sigma, t * (1 + abs(end.sigma)), 1e-2, fixed
         )
         if s.square:
             c = refine(plane, end.Kpe, end.Kde, s, sigma, omegas)
@@ -100,7 +97,7 @@ def _close(plane, end: Candidate, window: str, modes: int) -> Candidate | None:
     return end
 
 
-def real_pair_minimum(plane: ExoPlane, sigma: float, omega: float):
+def real_pair_minimum(plane: DesignPlane, sigma: float, omega: float):
     r"""The lowest point of a real + pair valley: a fold of its σ-parameterization.
 
     Along the tie, :math:`F(\sigma, \omega) = \mathrm{Re}\,G(\sigma + i\omega)
@@ -125,7 +122,7 @@ def real_pair_minimum(plane: ExoPlane, sigma: float, omega: float):
         return _real_pair_minimum(plane, float(sigma), float(omega))
 
 
-def _real_pair_minimum(plane: ExoPlane, sg: float, w: float):
+def _real_pair_minimum(plane: DesignPlane, sg: float, w: float):
     for _ in range(40):
         g0 = plane.G(sg, 1).real
         g = plane.G(complex(sg, w), 2)
@@ -156,9 +153,7 @@ def _trace(plane, sigmas, omega, limit: float):
     points (σ, ω, K_pe, K_de) found, until Newton fails or the gains exceed
     ``limit`` (:func:`.kernels.real_pair_trace`)."""
     sigmas = np.ascontiguousarray(sigmas, dtype=float)
-    n, w, x, y = real_pair_trace(
-        *plane.rest_arrays, plane.tau, sigmas, float(omega), 30
-    )
+    n, w, x, y = plane.real_pair_trace(sigmas, float(omega), 30)
     kpe, kde = (np.asarray(a, float) for a in plane.axes.to_user(x[:n], y[:n]))
     over = np.flatnonzero(np.maximum(np.abs(kpe), np.abs(kde)) > limit)
     if over.size:
@@ -180,7 +175,7 @@ def _status(plane, pts, window: str, modes: int) -> np.ndarray:
         out[kpe < 0] = 2
     inside = out == 0
     if inside.any():
-        a = verified_abscissa(plane.model(kpe[inside], kde[inside]), modes)
+        a = plane.abscissa(kpe[inside], kde[inside], modes)
         s = sg[inside]
         out[np.flatnonzero(inside)[a > s + 1e-7 * (1.0 + np.abs(s))]] = 1
     return out
@@ -194,7 +189,8 @@ def _minimum(plane, good, window: str, modes: int) -> Candidate | None:
         return None
     sg, w, kpe, kde, res = m
     scale = 1.0 + abs(good[0])
-    if not (res <= 1e-10 and sg <= good[0] + 1e-9 * scale and abs(w - good[1]) < 1.0):
+    small = res <= 1e-10 * plane.residual_scale
+    if not (small and sg <= good[0] + 1e-9 * scale and abs(w - good[1]) < 1.0):
         return None
     c = Candidate(kpe, kde, sg, (complex(sg), complex(sg, w)), _VALLEY_MIN, res)
     return c if _ok(plane, c, window, modes) else None
@@ -205,7 +201,7 @@ _VALLEY_MIN = "real root + complex pair, valley minimum"
 
 
 def follow_real_pair(
-    plane: ExoPlane,
+    plane: DesignPlane,
     start: Candidate,
     window: str,
     modes: int,

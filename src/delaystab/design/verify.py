@@ -5,7 +5,11 @@ the fast engine (which reports the rightmost member of a root cluster or flags
 it), where a flagged point is accepted only if the argument-principle count finds
 no root to its right (:func:`~delaystab.spectrum.missed_roots`; otherwise +inf).
 :func:`certify` is the check of a reported optimum: α from both Galerkin paths
-(the larger), then the count of roots right of α + 1e-6.
+(the larger), then the count of roots right of α + 1e-6. :func:`verified_system`
+and :func:`certify_system` are the same for a vector
+:class:`~delaystab.model.system.DelaySystem` (collocation and Newton on det Δ,
+:func:`~delaystab.spectrum.system.rightmost_system`; the count on det Δ,
+:func:`~delaystab.spectrum.system.count_roots_right_of`).
 """
 
 from __future__ import annotations
@@ -13,12 +17,21 @@ from __future__ import annotations
 import numpy as np
 
 from ..model.dde import LinearDDE
+from ..model.system import DelaySystem
+from ..spectrum import system as vector
 from ..spectrum.characteristic import term_scale
 from ..spectrum.rightmost import missed_roots, rightmost
 from ..spectrum.rootcount import count_roots_right_of
 from .results import Verification
 
-__all__ = ["MARGINS", "certify", "cluster_abscissa", "verified_abscissa"]
+__all__ = [
+    "MARGINS",
+    "certify",
+    "certify_system",
+    "cluster_abscissa",
+    "verified_abscissa",
+    "verified_system",
+]
 
 #: The margins δ of the count "no root right of α + δ", smallest first: 1e-6 is the
 #: certificate; the others say how far the count could decide when it could not.
@@ -54,11 +67,18 @@ def certify(dde: LinearDDE, alpha: float, modes: int) -> tuple[float, Verificati
         ld = cluster_abscissa(dde, float(alpha), starts)
         if ld is not None:
             a = max(float(alpha), ld + 1e-6 * (1.0 + abs(ld)))
-    counts = [int(count_roots_right_of(dde.shifted(a + d))) for d in MARGINS[:1]]
+    return a, _verdict(lambda line: int(count_roots_right_of(dde.shifted(line))), a)
+
+
+def _verdict(count, a: float) -> Verification:
+    """The :class:`Verification` of α = ``a`` from ``count(line)``, the number of
+    roots right of Re λ = line (-1: undetermined), tried at α + δ for the
+    margins δ of :data:`MARGINS` in turn until one is 0."""
+    counts = [count(a + d) for d in MARGINS[:1]]
     if counts[0] == 0:
-        return a, Verification(True, MARGINS[0])
+        return Verification(True, MARGINS[0])
     for d in MARGINS[1:]:
-        c = int(count_roots_right_of(dde.shifted(a + d)))
+        c = count(a + d)
         counts.append(c)
         if c == 0:
             break
@@ -75,7 +95,42 @@ def certify(dde: LinearDDE, alpha: float, modes: int) -> tuple[float, Verificati
         )
     if margin is not None:
         why += f"; no root right of α + {margin:g}"
-    return a, Verification(False, margin, why)
+    return Verification(False, margin, why)
+
+
+def verified_system(system: DelaySystem, nodes: int) -> np.ndarray:
+    """:func:`verified_abscissa` of a batch of vector systems: the rightmost root
+    of :func:`~delaystab.spectrum.system.rightmost_system` (``nodes`` collocation
+    intervals), +inf where it is flagged and the count of roots of det Δ right of
+    α + 1e-6 (1 + |α|) is not 0."""
+    r = vector.rightmost_system(system, nodes)
+    alpha = np.array(r.spectral_abscissa, dtype=float)
+    flagged = np.asarray(r.flagged, bool)
+    if flagged.any():
+        flat = alpha.reshape(-1).copy()
+        mask = flagged.reshape(-1) & np.isfinite(flat)
+        flat[flagged.reshape(-1) & ~np.isfinite(flat)] = np.inf
+        if mask.any():
+            a = flat[mask]
+            line = a + 1e-6 * (1.0 + np.abs(a))
+            n = vector.count_roots_right_of(system.ravel()[mask], line)
+            flat[np.flatnonzero(mask)[n != 0]] = np.inf
+        alpha = flat.reshape(alpha.shape)
+    return alpha
+
+
+def certify_system(
+    system: DelaySystem, alpha: float, nodes: int
+) -> tuple[float, Verification]:
+    """:func:`certify` for one vector system: α to report is
+    ``max(alpha, α_N)`` with α_N of
+    :func:`~delaystab.spectrum.system.rightmost_system` (6 roots of 8 candidates,
+    Newton-polished on det Δ), checked by the count of roots of det Δ right of
+    α + δ (:data:`MARGINS`). No extended-precision polish: at a multiple root σ the
+    engine's cluster (~(ε·scale)^(1/m) wide) is reported as it is, above σ."""
+    r = vector.rightmost_system(system, nodes, k=6, candidates=8)
+    a = max(float(alpha), float(r.spectral_abscissa))
+    return a, _verdict(lambda line: int(vector.count_roots_right_of(system, line)), a)
 
 
 def _ld_terms(dde: LinearDDE) -> tuple:
