@@ -101,6 +101,9 @@ class Margins:
         Factors k with (k K_pe, k K_de) stable, searched over [0, ``gain_max``].
     tau_max, gain_max : float
         The searched ranges.
+    tau_b_undefined : str
+        Why the τ_b margin is not defined (its ends are then NaN): a vector
+        system with several distinct non-plane delays. Empty when defined.
     """
 
     tau_e: Interval
@@ -108,6 +111,7 @@ class Margins:
     gain: Interval
     tau_max: float
     gain_max: float
+    tau_b_undefined: str = ""
 
     def as_dict(self) -> dict[str, dict[str, float | None]]:
         return {
