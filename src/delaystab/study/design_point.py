@@ -9,13 +9,16 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..design.margins import margins
-from ..design.optimum import optimal_gains
+from ..design.margins import margins, margins_system
+from ..design.optimum import optimal_gains, optimal_gains_system
+from ..design.results import Margins, Optimum
 from ..model.models import BodyConstants
+from ..model.system import DelaySystem
+from ..spectrum.system import DEFAULT_NODES
 from ..store.chunks import DesignRecord
 from .settings import DesignSettings
 
-__all__ = ["DesignSettings", "combination_design"]
+__all__ = ["DesignSettings", "combination_design", "combination_design_system"]
 
 
 def _nan(v: float | None) -> float:
@@ -55,8 +58,7 @@ def combination_design(
         starts=settings.starts,
         start_map=(kpe, kde, np.where(inside, alpha, np.inf)),
     )
-    names = ("tau_e", "tau_b", "gain")
-    ends = {f"{n}_{e}": float("nan") for n in names for e in ("lower", "upper")}
+    m = None
     if o.stable:
         m = margins(
             Kpb_bar,
@@ -69,6 +71,46 @@ def combination_design(
             gain_max=settings.gain_max,
             constants=constants,
         )
+    return _record(o, m)
+
+
+def combination_design_system(
+    system: DelaySystem,
+    start_map: tuple[np.ndarray, np.ndarray, np.ndarray],
+    *,
+    settings: DesignSettings,
+    nodes: int = DEFAULT_NODES,
+) -> DesignRecord:
+    """:func:`combination_design` of one vector system with a PD gain plane (its
+    plane delay is τ_e): :func:`~delaystab.design.optimum.optimal_gains_system`
+    from the map ``start_map`` = (K_pe axis, K_de axis, verified α) and, where
+    the optimum is stable, :func:`~delaystab.design.margins.margins_system`
+    there. The same record; a τ_b margin that is not defined (several non-plane
+    delays) is NaN, like the margins of an unstable optimum."""
+    kpe, kde, alpha = start_map
+    inside = (np.asarray(kpe)[:, None] >= 0) & (np.asarray(kde)[None, :] >= 0)
+    o = optimal_gains_system(
+        system,
+        window="first-quadrant",
+        grid=len(kpe),
+        rounds=settings.rounds,
+        starts=settings.starts,
+        start_map=(kpe, kde, np.where(inside, alpha, np.inf)),
+        nodes=nodes,
+    )
+    m = None
+    if o.stable:
+        m = margins_system(
+            system, o.Kpe, o.Kde, tau_max=settings.tau_max, gain_max=settings.gain_max
+        )
+    return _record(o, m)
+
+
+def _record(o: Optimum, m: Margins | None) -> DesignRecord:
+    """The record of an optimum and its margins (NaN where ``m`` is ``None``)."""
+    names = ("tau_e", "tau_b", "gain")
+    ends = {f"{n}_{e}": float("nan") for n in names for e in ("lower", "upper")}
+    if m is not None:
         for n in names:
             iv = getattr(m, n)
             ends[f"{n}_lower"], ends[f"{n}_upper"] = _nan(iv.lower), _nan(iv.upper)
