@@ -434,4 +434,29 @@ BAD_CLI = [
         "sway-stats --model double-pendulum --kdb 1",
         "--kdb",
     ),
+    (
+        "design: reflex options missing (no model)",
+        "design --tau-e 0.1",
+        "--tau-b",
+    ),
+    (
+        "design: a model parameter without a model",
+        "design --tau-b 0.2 --kpb 2 --kdb 1 --tau-e 0.1 --param tau_a=0.04",
+        "--param",
+    ),
+    (
+        "design: a model without its plane delay",
+        "design --model activation",
+        "--tau-e",
+    ),
+    (
+        "margins: scalar reflex gain on a two-segment body",
+        "margins --model double-pendulum --kpb 1 --tau-e 0.05 --kpe 1 --kde 1",
+        "--kpb",
+    ),
+    (
+        "margins: an unstable point of a model",
+        "margins --model activation --kpb 1.8 --kdb 1 --tau-e 0.1 --kpe 0 --kde 0",
+        "(K_pe, K_de)",
+    ),
 ]

@@ -15,6 +15,15 @@ from .args import (
     finite,
     from_schema,
 )
+from .models import (
+    add_model_options,
+    model_chosen,
+    model_description,
+    model_system,
+    plane_delay,
+    require_plane_delay,
+    require_reflex,
+)
 
 __all__ = ["register"]
 
@@ -22,20 +31,41 @@ __all__ = ["register"]
 # run them, so that the other commands of the CLI start without them
 
 
-def _design(args: argparse.Namespace) -> int:
-    from ..design.optimum import optimal_gains
+def _chosen_system(args: argparse.Namespace):
+    """The system of ``--model``/``--model-file`` with its plane delay (``--tau-e``
+    or the model file's ``plane.tau``), gains free."""
+    plane_delay(args)  # a clear error naming --tau-e when there is none
+    return model_system(args, plane=True)
 
-    o = optimal_gains(
-        args.kpb,
-        args.kdb,
-        args.tau_b,
-        args.tau_e,
-        window=args.window,
-        modes=args.modes,
-        grid=args.grid,
-        rounds=args.rounds,
-        starts=args.starts,
-    )
+
+def _design(args: argparse.Namespace) -> int:
+    if model_chosen(args):
+        from ..design.optimum import optimal_gains_system
+
+        o = optimal_gains_system(
+            _chosen_system(args),
+            window=args.window,
+            grid=args.grid,
+            rounds=args.rounds,
+            starts=args.starts,
+            nodes=args.modes,
+        )
+    else:
+        from ..design.optimum import optimal_gains
+
+        require_reflex(args)
+        require_plane_delay(args)
+        o = optimal_gains(
+            args.kpb,
+            args.kdb,
+            args.tau_b,
+            args.tau_e,
+            window=args.window,
+            modes=args.modes,
+            grid=args.grid,
+            rounds=args.rounds,
+            starts=args.starts,
+        )
     payload = {
         "Kpe": o.Kpe,
         "Kde": o.Kde,
@@ -43,6 +73,8 @@ def _design(args: argparse.Namespace) -> int:
         "kind": o.kind,
         "verified": o.verified,
     }
+    if model_chosen(args):
+        payload["model"] = model_description(args)
     head = (
         f"optimal gains ({o.window}): K_pe = {o.Kpe:.6g} N m/rad, "
         f"K_de = {o.Kde:.6g} N m s/rad; spectral abscissa "
@@ -68,21 +100,45 @@ def _interval(name: str, lo, hi, unit: str, low_end: str, high_end: str) -> str:
 
 
 def _margins(args: argparse.Namespace) -> int:
-    from ..design.margins import margins
+    if model_chosen(args):
+        from ..design.margins import margins_system
 
-    m = margins(
-        args.kpb,
-        args.kdb,
-        args.tau_b,
-        args.tau_e,
-        args.kpe,
-        args.kde,
-        tau_max=args.tau_max,
-        gain_max=args.gain_max,
-    )
+        m = margins_system(
+            _chosen_system(args),
+            args.kpe,
+            args.kde,
+            tau_max=args.tau_max,
+            gain_max=args.gain_max,
+        )
+    else:
+        from ..design.margins import margins
+
+        require_reflex(args)
+        require_plane_delay(args)
+        m = margins(
+            args.kpb,
+            args.kdb,
+            args.tau_b,
+            args.tau_e,
+            args.kpe,
+            args.kde,
+            tau_max=args.tau_max,
+            gain_max=args.gain_max,
+        )
+    if m.tau_b_undefined:
+        tau_b = f"tau_b: not defined ({m.tau_b_undefined})"
+    else:
+        tau_b = _interval(
+            "tau_b", m.tau_b.lower, m.tau_b.upper, " s", "0", f"{m.tau_max:g}"
+        )
+    payload = m.as_dict()
+    if model_chosen(args):
+        payload["model"] = model_description(args)
+        if m.tau_b_undefined:
+            payload["tau_b_undefined"] = m.tau_b_undefined
     lines = [
         _interval("tau_e", m.tau_e.lower, m.tau_e.upper, " s", "0", f"{m.tau_max:g}"),
-        _interval("tau_b", m.tau_b.lower, m.tau_b.upper, " s", "0", f"{m.tau_max:g}"),
+        tau_b,
         _interval(
             "gain factor k (k K_pe, k K_de)",
             m.gain.lower,
@@ -92,7 +148,7 @@ def _margins(args: argparse.Namespace) -> int:
             f"{m.gain_max:g}",
         ),
     ]
-    emit(args, m.as_dict(), "\n".join(lines))
+    emit(args, payload, "\n".join(lines))
     return 0
 
 
@@ -104,10 +160,13 @@ def register(sub) -> None:
         description="Exoskeleton gains (K_pe, K_de) minimizing the spectral "
         "abscissa of eq. 27 for the given wearer and device delay: exact "
         "multiple-root candidates, a margin map and a local search on the verified "
-        "abscissa; the result is checked by an argument-principle count.",
+        "abscissa; the result is checked by an argument-principle count. With "
+        "--model or --model-file: of that model's PD gain plane (--tau-e its "
+        "delay), counted on det Delta.",
     )
-    add_reflex(p)
-    add_exo_delay(p)
+    add_reflex(p, defaults=(None, None, None))
+    add_model_options(p)
+    add_exo_delay(p, required=False)
     add_window(p)
     for key, text in (
         ("grid", "points per axis of the starting margin map"),
@@ -133,10 +192,12 @@ def register(sub) -> None:
         description="Intervals of tau_e, of tau_b (each changed alone) and of the "
         "factor k of the exoskeleton gains over which eq. 27 stays stable, from "
         "the exact crossing frequencies; null where stability holds over the whole "
-        "searched range.",
+        "searched range. With --model or --model-file: of that model (--tau-e its "
+        "plane delay, --kpe/--kde its plane gains; tau_b its one non-plane delay).",
     )
-    add_reflex(p)
-    add_exo_delay(p)
+    add_reflex(p, defaults=(None, None, None))
+    add_model_options(p)
+    add_exo_delay(p, required=False)
     for name, help_ in (
         ("--kpe", "exoskeleton gain K_pe in N m/rad"),
         ("--kde", "exoskeleton gain K_de in N m s/rad"),
