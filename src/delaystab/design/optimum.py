@@ -14,7 +14,9 @@ part. :func:`optimal_gains` compares
 
 and reports the best, with the kind of optimum it is. The reported α is checked
 by :func:`~delaystab.design.verify.certify` and is never below what the Galerkin
-paths find at the reported gains.
+paths find at the reported gains. :func:`optimal_gains_system` runs the same
+search on a vector system with a PD gain plane
+(:class:`~delaystab.design.structure.SystemPlane`).
 """
 
 from __future__ import annotations

@@ -43,7 +43,7 @@ from __future__ import annotations
 from abc import ABC, abstractmethod
 from dataclasses import dataclass
 from functools import cached_property
-from math import comb
+from math import comb, factorial
 
 import numpy as np
 from scipy.optimize import brentq
@@ -340,7 +340,7 @@ def taylor(f, lam, order: int, radius: float, points: int = CAUCHY_POINTS):
     lam = np.asarray(lam, dtype=complex)
     z = radius * np.exp(2j * np.pi * np.arange(points) / points)
     n = np.arange(order + 1)
-    factor = np.array([float(np.prod(np.arange(1, k + 1))) for k in n]) / radius**n
+    factor = np.array([float(factorial(k)) for k in n]) / radius**n
     out = []
     for vals in f(lam[..., None] + z):
         c = np.fft.fft(vals, axis=-1)[..., : order + 1] / points
