@@ -1,6 +1,7 @@
 """The design and margins commands, run as a user would run them."""
 
 import json
+import math
 import subprocess
 import sys
 
@@ -100,3 +101,55 @@ def test_bench_design_reports_seconds_per_call():
     ):
         assert data[key] > 0
     assert data["design_first-quadrant_verified"] is True
+
+
+def test_design_model_file_of_eq27_gives_the_scalar_optimum():
+    # config/models/eq27.yaml is eq. 27 at P0, tau_b = 0.2 s, plane tau = 0.1 s
+    from delaystab.design.optimum import optimal_gains
+
+    out = run("design", "--model-file", "config/models/eq27.yaml", "--json")
+    assert out.returncode == 0, out.stderr
+    data = json.loads(out.stdout)
+    assert set(data) == {"Kpe", "Kde", "spectral_abscissa", "kind", "verified",
+                         "model"}  # fmt: skip
+    assert data["model"]["model"] == "model file"
+    ref = optimal_gains(2.13, 0.69, 0.2, 0.1, modes=14, grid=41, rounds=12, starts=3)
+    assert data["kind"] == ref.kind and data["verified"] == ref.verified
+    for key, want in (("Kpe", ref.Kpe), ("Kde", ref.Kde),
+                      ("spectral_abscissa", ref.spectral_abscissa)):  # fmt: skip
+        assert data[key] == pytest.approx(want, rel=1e-8, abs=1e-8)
+
+
+def test_margins_of_a_model_match_the_library():
+    from delaystab.design.margins import margins_system
+    from delaystab.model.bodies import build_model
+
+    args = ("--model", "activation", "--param", "tau_a=0.04", "--tau-b", "0.2",
+            "--kpb", "2.13", "--kdb", "0.69", "--tau-e", "0.1")  # fmt: skip
+    out = run("margins", *args, "--kpe", "300", "--kde", "200", "--json")
+    assert out.returncode == 0, out.stderr
+    data = json.loads(out.stdout)
+    assert set(data) == {"tau_e", "tau_b", "gain", "model"}
+    params = {"tau_a": 0.04, "tau_b": 0.2, "Kpb": 2.13, "Kdb": 0.69}
+    system = build_model("activation", params, tau_e=0.1)
+    m = margins_system(system, 300.0, 200.0, tau_max=1.0, gain_max=50.0)
+    assert {k: data[k] for k in ("tau_e", "tau_b", "gain")} == m.as_dict()
+
+
+def test_margins_say_why_tau_b_is_not_defined(tmp_path):
+    f = tmp_path / "two.yaml"
+    f.write_text(
+        "A0: [[0, 1], [9.81, 0]]\n"
+        "delays:\n"
+        "  - {tau: 0.2, A: [[0, 0], [-11.1328, -3.6064]]}\n"
+        "  - {tau: 0.3, A: [[0, 0], [-0.5, 0]]}\n"
+        "plane: {tau: 0.05, b: [0, 0.016666666666666666], c1: [1, 0], c2: [0, 1]}\n"
+    )
+    out = run("margins", "--model-file", str(f), "--kpe", "500", "--kde", "300",
+              "--json")  # fmt: skip
+    assert out.returncode == 0, out.stderr
+    data = json.loads(out.stdout)
+    assert "2 distinct non-plane delays" in data["tau_b_undefined"]
+    assert all(math.isnan(v) for v in data["tau_b"].values())
+    text = run("margins", "--model-file", str(f), "--kpe", "500", "--kde", "300")
+    assert "tau_b: not defined" in text.stdout
