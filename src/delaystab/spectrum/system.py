@@ -41,6 +41,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.linalg import matrix_balance
 
 from ..model.system import DelaySystem
 from .roots import RightmostResult, top_upper
@@ -48,6 +49,7 @@ from .roots import RightmostResult, top_upper
 __all__ = [
     "DEFAULT_NODES",
     "SystemVerification",
+    "balanced_root_bound",
     "chebyshev",
     "count_roots_right_of",
     "generator_matrix",
@@ -281,6 +283,48 @@ def root_bound(system: DelaySystem, sigma) -> np.ndarray:
         return np.where(a < 1, b0 / (1 - a), np.nan)
 
 
+def balanced_root_bound(system: DelaySystem, sigma) -> np.ndarray:
+    """:func:`root_bound` of the system after one diagonal similarity
+    :math:`S^{-1}(\\cdot)S` of all its matrices (every root with Re λ ≥ σ has
+    :math:`|\\lambda| \\le r`).
+
+    :math:`S` balances the sum over the batch of :math:`|E^{-1}A_0| +
+    \\sum_k|E^{-1}A_k| + |E^{-1}K| + \\sum_j|E^{-1}B_j|` (LAPACK's ``gebal``); the
+    roots do not change, and the spectral norms of states of unequal scale (a
+    torque next to angles) shrink by orders of magnitude, and with them the
+    contour of :func:`count_roots_right_of`.
+    """
+    E = system.E
+    sigma = np.broadcast_to(np.asarray(sigma, float), system.shape)
+    sk = sigma[..., None]
+    A0 = np.linalg.solve(E, system.A0)
+    A = np.linalg.solve(E, system.A) if system.delays else None
+    K = np.linalg.solve(E, system.plane_matrix()) if system.plane is not None else None
+    B = np.linalg.solve(E, system.B) if system.neutral else None
+    M = np.abs(A0).reshape(-1, system.n, system.n).max(axis=0)
+    for X in (A, K, B):
+        if X is not None:
+            M = M + np.abs(X).reshape(-1, system.n, system.n).max(axis=0)
+    _, (S, _) = matrix_balance(M, permute=False, separate=True)
+    Si = 1.0 / S
+
+    def norm(X: np.ndarray) -> np.ndarray:
+        return _norm2(Si[:, None] * X * S)
+
+    b0 = norm(A0)
+    if A is not None:
+        nk = norm(A)
+        b0 = b0 + np.sum(nk * np.exp(-sk * np.asarray(system.delays)), axis=-1)
+    if K is not None:
+        b0 = b0 + norm(K) * np.exp(-sigma * system.plane.tau)
+    a = np.zeros(system.shape)
+    if B is not None:
+        nj = norm(B)
+        a = np.sum(nj * np.exp(-sk * np.asarray(system.neutral)), axis=-1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(a < 1, b0 / (1 - a), np.nan)
+
+
 def _path(s: np.ndarray, sigma, X: np.ndarray, h: np.ndarray) -> np.ndarray:
     """Upper half of the rectangle [σ, X] × [-h, h], counterclockwise from (X, 0)
     to (σ, 0), by arc length s."""
@@ -304,7 +348,7 @@ def count_roots_right_of(
     """Number of roots of :math:`\\det\\Delta` with real part greater than ``sigma``.
 
     The argument principle on the rectangle :math:`[\\sigma, r+1] \\times
-    [-(r+1), r+1]`, r of :func:`root_bound`, which holds every such root. The
+    [-(r+1), r+1]`, r of :func:`balanced_root_bound`, which holds every such root. The
     system is real, so :math:`\\det\\Delta(\\bar\\lambda) =
     \\overline{\\det\\Delta(\\lambda)}` and the count is :math:`1/\\pi` times the
     change of :math:`\\arg\\det\\Delta` along the upper half of the contour. It is
@@ -338,7 +382,7 @@ def count_roots_right_of(
     sig = np.broadcast_to(np.asarray(sigma, float), system.shape).ravel()
     if not np.isfinite(sig).all():
         raise ValueError("sigma: must be finite")
-    r = root_bound(flat, sig)
+    r = balanced_root_bound(flat, sig)
     out = np.full(flat.size, -1, dtype=int)
     finite = np.isfinite(r)
     out[finite & (r < sig)] = 0
