@@ -32,6 +32,8 @@ from ..model.system import DelaySystem
 
 __all__ = [
     "check_pd_plane",
+    "limit_coupling",
+    "plane_at_zero",
     "plane_branch_points",
     "plane_line_position",
     "plane_omega_bound",
@@ -60,6 +62,18 @@ def check_pd_plane(system: DelaySystem) -> DelaySystem:
             "boundary needs c2 to pick the rate of what c1 picks"
         )
     return base
+
+
+def limit_coupling(system: DelaySystem) -> float:
+    """:math:`\\kappa = c_1^\\mathsf{T}E^{-1}A_0E^{-1}b`, the leading coefficient of
+    :math:`q_1/R \\approx \\kappa/\\lambda^2` at large :math:`\\lambda` when
+    :math:`c_1^\\mathsf{T}E^{-1}b = 0` (for eq. 27, :math:`1/J`); 0.0 when the
+    plane's output responds to its input at first order."""
+    p = system.plane
+    v = np.linalg.solve(system.E, p.b)
+    if abs(p.c1 @ v) > 1e-12 * np.linalg.norm(p.c1) * np.linalg.norm(v):
+        return 0.0
+    return float(p.c1 @ np.linalg.solve(system.E, system.A0 @ v))
 
 
 def plane_ratio(base: DelaySystem, lam) -> np.ndarray:
@@ -104,6 +118,11 @@ def _at_zero(base: DelaySystem) -> tuple[float, float]:
     F0 = -R / q1
     dF0 = -((dR + tau * R) * q1 - R * dq1) / q1**2
     return float(F0.real), float(dF0.real)
+
+
+def plane_at_zero(system: DelaySystem) -> tuple[float, float]:
+    """:math:`F(0)` and :math:`F'(0)` of the system's PD plane (at its plane delay)."""
+    return _at_zero(check_pd_plane(system))
 
 
 def plane_line_position(system: DelaySystem) -> float:

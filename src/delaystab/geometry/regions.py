@@ -22,6 +22,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 import shapely
+from scipy.linalg import matrix_balance
 from shapely.geometry import MultiPolygon, Polygon, box
 
 from ..model.dde import LinearDDE
@@ -30,6 +31,7 @@ from ..model.system import DelaySystem
 from .arrangement import Pass, run_pass
 from .axes import WINDOWS, GainAxes, exoskeleton_scale
 from .dsubdivision import BoundaryCurves, branch_points, line_position
+from .planecurve import limit_coupling
 
 __all__ = [
     "WINDOWS",
@@ -38,6 +40,7 @@ __all__ = [
     "exoskeleton_model",
     "exoskeleton_region",
     "stable_region",
+    "system_frame",
 ]
 
 
@@ -117,7 +120,7 @@ def _initial_frame(dde, term, axes, kind, clip) -> tuple[float, float, float, fl
     if clip is not None:
         return tuple(float(c) for c in clip)
     if isinstance(dde, DelaySystem):
-        return _system_frame(dde, axes, kind)
+        return system_frame(dde, axes, kind)
     tau = dde.delays[term]
     w1 = first_turn(tau, dde, term)
     w = np.linspace(0.0, w1, 2001)
@@ -125,19 +128,32 @@ def _initial_frame(dde, term, axes, kind, clip) -> tuple[float, float, float, fl
     return frame_from_branch(x, y, line_position(dde, term), tau, axes, kind)
 
 
-def _system_frame(system: DelaySystem, axes, kind):
-    """:func:`_initial_frame` for the PD plane of a vector system: the gains
-    scaled by :math:`s = 1/|q_1(0)|` play the role of the scalar coefficients
-    (for eq. 27, :math:`q_1 = 1/J`), and the stable side of the line is where
-    :math:`\\det\\Delta(0)` has the sign of :math:`\\det E`."""
+def system_frame(system: DelaySystem, axes, kind):
+    """:func:`_initial_frame` for the PD plane of a vector system.
+
+    The gains scaled by :math:`s = 1/\\kappa` (the high-frequency gain of the
+    plane, :math:`q_1/R \\approx \\kappa/\\lambda^2`,
+    :func:`~delaystab.geometry.planecurve.limit_coupling`; else
+    :math:`1/|q_1(0)|`) play the role of the scalar coefficients (for eq. 27 both
+    are :math:`1/J`), and the stable side of the line is where
+    :math:`\\det\\Delta(0)` has the sign of :math:`\\det E`. The branch is taken
+    up to :math:`\\max(\\pi/\\tau_p, \\sqrt{m})`, :math:`m` the sum of the
+    spectral norms of :math:`E^{-1}A_0, E^{-1}A_k` after a diagonal balancing.
+    """
     tau = system.plane.tau
     _, q1, _ = system.with_gains(0.0, 0.0).plane_functions(np.asarray(0j))
     q0 = float(np.real(q1))
     if q0 == 0:
         raise ValueError("plane: q1(0) = 0, the real-root line is not finite")
-    s = 1.0 / abs(q0)
-    mats = [system.A0, *system.A]
-    b = sum(float(np.linalg.norm(np.linalg.solve(system.E, a), 2)) for a in mats)
+    kappa = limit_coupling(system)
+    s = 1.0 / kappa if kappa > 0 else 1.0 / abs(q0)
+    mats = [np.linalg.solve(system.E, a) for a in (system.A0, *system.A)]
+    # the norms after the diagonal similarity that balances the matrices (the
+    # roots do not change; a badly scaled state, e.g. a torque next to angles,
+    # would inflate them by orders of magnitude)
+    _, (d, _) = matrix_balance(sum(np.abs(a) for a in mats), permute=False,
+                               separate=True)  # fmt: skip
+    b = sum(float(np.linalg.norm(a * d[None, :] / d[:, None], 2)) for a in mats)
     w1 = max(math.pi / max(tau, 1e-3), math.sqrt(b))
     w = np.linspace(0.0, w1, 2001)
     x, y = branch_points(system, None, w)
