@@ -43,12 +43,15 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..model.dde import LinearDDE
+from ..model.system import DelaySystem
 from ..spectrum.characteristic import characteristic, characteristic_derivative
+from .planecurve import check_pd_plane, plane_omega_bound
 
 __all__ = [
     "SEPARATION",
     "CrossingSampler",
     "Crossings",
+    "PlaneCrossingSampler",
     "crossing_delays",
     "next_crossing",
 ]
@@ -139,15 +142,23 @@ class CrossingSampler:
             # from ω = 0 on: a pair can cross close to the origin (near the line
             # of a real root at 0), between 0 and the first step
             w = self._step * np.arange(self._w.size, n + 1)
-            R2 = np.abs(characteristic(self.base, 1j * w)) ** 2
+            R2 = np.abs(self._response(w)) ** 2
             self._w = np.concatenate([self._w, w])
             self._R2 = np.concatenate([self._R2, R2])
             self._wmax = float(self._w[-1])
         return self._w, self._R2
 
-    def _h(self, w, P, D):
+    def _response(self, w) -> np.ndarray:
+        """:math:`R(i\\omega)`, the side of the crossing equation without the gains."""
+        return characteristic(self.base, 1j * w)
+
+    def _response_pair(self, w) -> tuple[np.ndarray, np.ndarray]:
+        """:math:`R(i\\omega)` and :math:`\\tfrac{d}{d\\omega}R(i\\omega)`."""
         R = characteristic(self.base, 1j * w)
-        dR = 1j * characteristic_derivative(self.base, 1j * w)  # d/dω R(iω)
+        return R, 1j * characteristic_derivative(self.base, 1j * w)
+
+    def _h(self, w, P, D):
+        R, dR = self._response_pair(w)  # dR = d/dω R(iω)
         h = (R * R.conjugate()).real - (P * P + (D * w) ** 2)
         dh = 2.0 * (R.conjugate() * dR).real - 2.0 * D * D * w
         return h, dh, R
@@ -287,6 +298,84 @@ class CrossingSampler:
             near = d.size and np.min(np.abs(d - tau)) <= SEPARATION * max(tau, 1.0)
             out.append([] if near else _zero_count_gaps(d, s, tau, self.tau_max))
         return out
+
+
+class PlaneCrossingSampler(CrossingSampler):
+    r"""The crossing delays of the PD gain plane of a vector system, for any gains.
+
+    With :math:`\det\Delta = R + (g_1 + \lambda g_2)q_1 e^{-\lambda\tau_p}`
+    (:mod:`~delaystab.geometry.planecurve`), a root is at :math:`i\omega` exactly
+    where
+
+    .. math::
+
+        \tilde F(i\omega) = (g_1 + i\omega g_2)e^{-i\omega\tau_p},\qquad
+        \tilde F = -R/q_1,
+
+    the scalar crossing equation with :math:`R` replaced by :math:`\tilde F` and
+    :math:`(P, D)` by :math:`(g_1, g_2)`; :math:`\tilde F` does not depend on
+    :math:`\tau_p`. The direction rule holds unchanged: with
+    :math:`S = (g_1 + \lambda g_2)q_1`, :math:`\operatorname{sign}
+    \operatorname{Re}\,d\lambda/d\tau = \operatorname{sign}\,
+    d(|R|^2 - |S|^2)/d\omega` for any analytic :math:`R, S` that do not depend on
+    :math:`\tau` (the argument of Cooke and van den Driessche), and
+    :math:`|R|^2 - |S|^2 = |q_1|^2 h` has the sign changes of :math:`h`. The
+    frequency bound is :func:`~delaystab.geometry.planecurve.plane_omega_bound`.
+
+    Parameters
+    ----------
+    system : DelaySystem
+        One retarded system with a PD plane (its plane gains and delay are ignored)
+        and :math:`c_1^\mathsf{T}E^{-1}b = 0`.
+    tau_max : float
+        Largest plane delay of interest (s).
+    """
+
+    def __init__(self, system: DelaySystem, tau_max: float) -> None:
+        self.base = check_pd_plane(system)
+        self.term = None
+        self.tau_max = float(tau_max)
+        self._tau_other = max(system.delays or (1e-3,))
+        self._wmax = 0.0
+        self._w = self._R2 = np.zeros(0)
+
+    def omega_bound(self, P: np.ndarray, D: np.ndarray) -> float:
+        """A frequency above which no crossing of these gains can lie."""
+        X = float(np.max(np.abs(P), initial=0.0))
+        Y = float(np.max(np.abs(D), initial=0.0))
+        return 1.05 * plane_omega_bound(self.base, (-X, X, -Y, Y)) + 1.0
+
+    def _parts(self, w):
+        """:math:`R, q_1` at :math:`i\\omega` and their λ-derivatives over
+        themselves (Jacobi: :math:`(\\det M)'/\\det M =
+        \\operatorname{tr}(M^{-1}M')`, on the bordered matrix for :math:`q_1`)."""
+        lam = 1j * np.asarray(w, float)
+        base, n, p = self.base, self.base.n, self.base.plane
+        M0 = base.matrix(lam, plane=False)
+        dM0 = np.broadcast_to(base.matrix_derivative(lam), M0.shape)
+        big = np.zeros((*M0.shape[:-2], n + 1, n + 1), dtype=complex)
+        big[..., :n, :n] = M0
+        big[..., :n, n] = p.b
+        big[..., n, :n] = p.c1
+        dbig = np.zeros_like(big)
+        dbig[..., :n, :n] = dM0
+        with np.errstate(all="ignore"):
+            R = np.linalg.det(M0)
+            q1 = -np.linalg.det(big)
+            lr = np.trace(np.linalg.solve(M0, dM0), axis1=-2, axis2=-1)
+            lq = np.trace(np.linalg.solve(big, dbig), axis1=-2, axis2=-1)
+        return R, q1, lr, lq
+
+    def _response(self, w) -> np.ndarray:
+        R, q1, _, _ = self._parts(w)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            return -R / q1
+
+    def _response_pair(self, w) -> tuple[np.ndarray, np.ndarray]:
+        R, q1, lr, lq = self._parts(w)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            F = -R / q1
+        return F, 1j * F * (lr - lq)
 
 
 def _zero_count_gaps(d, s, tau, tau_max) -> list[tuple[float, float]]:

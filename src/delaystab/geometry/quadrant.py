@@ -26,13 +26,15 @@ from collections.abc import Callable
 import numpy as np
 
 from ..model.dde import LinearDDE
+from ..model.system import DelaySystem
 from ..spectrum.characteristic import characteristic, characteristic_derivative
 from .arrangement import count_unstable
 from .axes import GainAxes
-from .crossings import SEPARATION, CrossingSampler
-from .regions import first_turn, frame_from_branch
+from .crossings import SEPARATION, CrossingSampler, PlaneCrossingSampler
+from .planecurve import plane_at_zero
+from .regions import first_turn, frame_from_branch, system_frame
 
-__all__ = ["QuadrantCheck"]
+__all__ = ["QuadrantCheck", "SystemQuadrantCheck"]
 
 #: Phase step of the branch samples (rad per sample of ωτ).
 PHASE_STEP = 0.02
@@ -79,6 +81,7 @@ class QuadrantCheck:
         zero = np.asarray(0j)
         self.R0 = float(characteristic(self.base, zero).real)
         self.dR0 = float(characteristic_derivative(self.base, zero).real)
+        self.right = self.axes.scale[0] > 0  # the stable side of the line
         self._w = np.zeros(0)
         self._R = np.zeros(0, complex)
         self.anchors: list[_Anchor] = []
@@ -88,9 +91,13 @@ class QuadrantCheck:
         if n > self._w.size:
             n = max(n, (3 * self._w.size) // 2)
             w = self.step * np.arange(self._w.size + 1, n + 1)
-            self._R = np.concatenate([self._R, characteristic(self.base, 1j * w)])
+            self._R = np.concatenate([self._R, self._response(w)])
             self._w = np.concatenate([self._w, w])
         return self._w[:n], self._R[:n]
+
+    def _response(self, w: np.ndarray) -> np.ndarray:
+        """:math:`R(i\\omega)` of the crossing equation."""
+        return characteristic(self.base, 1j * w)
 
     def _branch(self, tau: float, wmax: float):
         w, R = self._samples(wmax)
@@ -123,7 +130,7 @@ class QuadrantCheck:
         if _enters(u, v, box):
             return False
         lx = float(self.axes.to_user(self.R0, 0.0)[0])
-        if self.axes.scale[0] > 0:
+        if self.right:
             a, b = max(x0, lx), x1
         else:
             a, b = x0, min(x1, lx)
@@ -152,6 +159,57 @@ class QuadrantCheck:
         cr = self.sampler.crossings(P, D)
         self.anchors.append(_Anchor(u, v, tau, c, cr.delay, cr.direction))
         return c
+
+
+class SystemQuadrantCheck(QuadrantCheck):
+    """:class:`QuadrantCheck` on the PD plane of one vector system.
+
+    The branch is :math:`\\tilde F(i\\omega)e^{i\\omega\\tau_p}` with
+    :math:`\\tilde F = -R/q_1`
+    (:class:`~delaystab.geometry.crossings.PlaneCrossingSampler`),
+    starting at :math:`(\\tilde F(0), \\tilde F'(0) + \\tau_p\\tilde F(0))`; the
+    first frame is the region code's for a system
+    (:func:`~delaystab.geometry.regions.system_frame`) and the stable side of the
+    line is where :math:`\\det\\Delta(0)` has the sign of :math:`\\det E`.
+
+    Parameters
+    ----------
+    system : DelaySystem
+        One system with a PD plane (its plane delay and gains are ignored).
+    axes, tau_max, model_at
+        As :class:`QuadrantCheck`.
+    sampler : PlaneCrossingSampler
+    """
+
+    def __init__(
+        self,
+        system: DelaySystem,
+        axes: GainAxes,
+        tau_max: float,
+        model_at: Callable[[float], tuple[DelaySystem, None, GainAxes]],
+        sampler: PlaneCrossingSampler,
+    ) -> None:
+        self.term = None
+        self.system = system.with_gains(0.0, 0.0).with_plane_tau(0.0)
+        self.axes = axes
+        self.model_at = model_at
+        self.sampler = sampler
+        self.step = PHASE_STEP / max([*system.delays, tau_max])
+        self.R0, self.dR0 = plane_at_zero(self.system)
+        _, q1, _ = self.system.plane_functions(np.asarray(0j))
+        self.right = float(np.real(q1)) * float(np.linalg.det(system.E)) > 0
+        self._w = np.zeros(0)
+        self._R = np.zeros(0, complex)
+        self.anchors: list[_Anchor] = []
+
+    def _response(self, w: np.ndarray) -> np.ndarray:
+        return self.sampler._response(w)
+
+    def frame(self, tau: float) -> tuple[float, float, float, float]:
+        """The region code's first frame at this plane delay (user units)."""
+        return system_frame(
+            self.system.with_plane_tau(tau), self.axes, "first-quadrant"
+        )
 
 
 class _Anchor:

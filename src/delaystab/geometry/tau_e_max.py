@@ -9,16 +9,24 @@ reference of the tests and the benchmark.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
 from ..model.models import BodyConstants
+from ..model.system import DelaySystem
 from .arrangement import count_unstable
+from .planecurve import check_pd_plane
 from .regions import exoskeleton_model
-from .tau_e_walk import Walk, exact_quadrant_part
+from .tau_e_walk import SystemWalk, Walk, exact_quadrant_part
 
-__all__ = ["TAU_SCAN_MIN", "TauEMaxResult", "tau_e_max", "tau_e_max_scan"]
+__all__ = [
+    "TAU_SCAN_MIN",
+    "TauEMaxResult",
+    "plane_tau_max",
+    "tau_e_max",
+    "tau_e_max_scan",
+]
 
 #: Lower end of the τ_e scan of :func:`tau_e_max` (s); see there for why.
 TAU_SCAN_MIN = 1e-3
@@ -303,7 +311,13 @@ def tau_e_max(
     end = walk.close(start, +1)
     intervals = [(0.0, hi if end is None else end)]
     witnesses = [(None, walk.cover.reaching(intervals[0][1], +1))]
-    t = end
+    return _later_intervals(walk, grid, end, end, intervals, witnesses, tol)
+
+
+def _later_intervals(walk, grid, t, end, intervals, witnesses, tol) -> TauEMaxResult:
+    """The intervals after the covered delay ``t`` at the scan delays ``grid``,
+    each walked to both ends, and the result (``end``: τ_e*)."""
+    lo, hi = walk.lo, walk.hi
     while t is not None:
         g = next((g for g in grid if g > t and walk.nonempty(float(g))), None)
         if g is None:
@@ -319,7 +333,110 @@ def tau_e_max(
         [(float(a), float(b)) for a, b in intervals],
         float(tol),
         (lo, hi),
-        witnesses[0][1],
+        witnesses[0][1] if witnesses else None,
         walk.certified,
         witnesses,
     )
+
+
+# ------------------------------------------------- the plane of any model
+def plane_tau_max(
+    system: DelaySystem,
+    *,
+    window: str = "first-quadrant",
+    tau_range: tuple[float, float] = (TAU_SCAN_MIN, 1.0),
+    tol: float = 1e-5,
+    scan_points: int = 100,
+    rtol: float = 1e-6,
+) -> TauEMaxResult:
+    """The largest tolerable plane delay :math:`\\tau_p^*` of a vector system.
+
+    For a :class:`~delaystab.model.system.DelaySystem` with a PD gain plane,
+
+    .. math::
+
+        \\det\\Delta(\\lambda) = R(\\lambda) + (g_1 + \\lambda g_2)\\,
+            q_1(\\lambda)\\,e^{-\\lambda\\tau_p},
+
+    :math:`\\tau_p^*` is the supremum of :math:`\\tau` such that the
+    first-quadrant stable set (:math:`g_1, g_2 \\ge 0`, for the built-in models
+    :math:`K_{pe}, K_{de} \\ge 0`) is non-empty for every
+    :math:`\\tau_p \\in (0, \\tau]`. It is found by the witness walk of
+    :func:`tau_e_max` (:class:`~delaystab.geometry.tau_e_walk.SystemWalk`):
+    witnesses are proven stable by the argument principle on
+    :math:`\\det\\Delta` (:func:`~delaystab.spectrum.system.count_roots_right_of`),
+    their stable delay gaps come from the crossing delays of
+    :class:`~delaystab.geometry.crossings.PlaneCrossingSampler`, and every end is
+    an empty exact stable set (:func:`~delaystab.geometry.regions.stable_region`
+    on the system). ``certified`` means what it means there.
+
+    Unlike the scalar model, a system need not be stabilizable as
+    :math:`\\tau_p \\to 0` (e.g. a body whose other joints the plane's input
+    cannot hold): the first interval is walked backwards from the first witness
+    too, and when it does not reach 0 (or no witness is found down to 0.1 µs),
+    :math:`\\tau_p^*` is 0.0 and the intervals found at the scan delays are
+    listed as they are.
+
+    Parameters
+    ----------
+    system : DelaySystem
+        One retarded system with a PD gain plane
+        (:func:`~delaystab.geometry.planecurve.check_pd_plane`) whose output
+        :math:`c_1` does not respond to the input :math:`b` at first order
+        (:math:`c_1^\\mathsf{T}E^{-1}b = 0`); its plane gains and delay are
+        ignored.
+    window : {"first-quadrant"}
+        Where the gains are taken (:math:`g_1, g_2 \\ge 0`).
+    tau_range, tol, scan_points, rtol
+        As :func:`tau_e_max`.
+
+    Returns
+    -------
+    TauEMaxResult
+        With ``tau_e_max`` the plane delay :math:`\\tau_p^*` (s) and the
+        witnesses in :math:`(g_1, g_2)`.
+    """
+    if window != "first-quadrant":
+        raise ValueError(f"window: got {window!r}; must be 'first-quadrant'")
+    if not isinstance(system, DelaySystem):
+        raise TypeError(f"system: must be a DelaySystem, got {type(system).__name__}")
+    if system.plane is None:
+        raise ValueError("plane: the system has no gain plane (nothing to search)")
+    check_pd_plane(system)
+    if system.is_neutral:
+        raise ValueError(
+            "neutral: the plane delay search takes retarded systems only (no "
+            "frequency bound for the crossing delays of a neutral system)"
+        )
+    p = system.plane
+    v = np.linalg.solve(system.E, p.b)
+    if abs(p.c1 @ v) > 1e-12 * np.linalg.norm(p.c1) * np.linalg.norm(v):
+        raise ValueError(
+            "plane: c1^T E^-1 b != 0 (the output responds to the input at first "
+            "order): no frequency bound for the crossing delays"
+        )
+    if float(system.with_gains(0.0, 0.0).essential_abscissa()) >= 0:
+        raise ValueError("neutral: the essential spectrum reaches Re >= 0")
+    lo, hi = _checked(tau_range, tol, scan_points)
+    grid = np.linspace(lo, hi, int(scan_points))
+    walk = SystemWalk(system, rtol, (lo, hi), tol, grid)
+    start = walk.start()
+    if start is None:  # no witness down to 0.1 µs: only later intervals
+        r = _later_intervals(walk, grid, 0.0, 0.0, [], [], tol)
+    else:
+        begin = walk.cover.edge(start, -1)
+        if begin > 0.0:
+            begin = walk.close(start, -1)
+        end = walk.close(start, +1)
+        intervals = [(begin, hi if end is None else end)]
+        witnesses = [
+            (walk.cover.reaching(begin, -1) if begin > 0.0 else None,
+             walk.cover.reaching(intervals[0][1], +1))
+        ]  # fmt: skip
+        r = _later_intervals(walk, grid, end, end, intervals, witnesses, tol)
+    # tau_p*: the end of the interval that starts at 0 (None: it reaches hi)
+    first = next((i for i, (a, _) in enumerate(r.intervals) if a == 0.0), None)
+    if first is None:
+        return replace(r, tau_e_max=0.0, witness=None)
+    b = r.intervals[first][1]
+    return replace(r, tau_e_max=None if b >= hi else b, witness=r.witnesses[first][1])

@@ -14,18 +14,28 @@ from shapely.geometry import Polygon, box
 from shapely.ops import polylabel
 
 from ..model.models import BodyConstants, assisted_model
+from ..model.system import DelaySystem
 from .arrangement import count_unstable
-from .crossings import CrossingSampler
-from .quadrant import QuadrantCheck
-from .regions import coarse_region, exoskeleton_model, exoskeleton_region
+from .axes import GainAxes, exoskeleton_scale
+from .crossings import CrossingSampler, PlaneCrossingSampler
+from .planecurve import check_pd_plane, limit_coupling
+from .quadrant import QuadrantCheck, SystemQuadrantCheck
+from .regions import (
+    coarse_region,
+    exoskeleton_model,
+    exoskeleton_region,
+    stable_region,
+)
 
 __all__ = [
     "MAX_STEPS",
     "PATTERN_ROUNDS",
     "SPREAD",
     "STEP_BUDGET",
+    "SystemWalk",
     "Walk",
     "exact_quadrant_part",
+    "system_quadrant_part",
 ]
 
 #: After this many steps in a row that neither shrink (the walk is not closing in
@@ -53,10 +63,27 @@ def exact_quadrant_part(Kpb_bar, Kdb_bar, tau_b, tau_e, constants, rtol):
     when it has no area). Where the plane's first frame is too thin to sample at
     its chord tolerance (a needle-shaped set), the quadrant's own exact set."""
     args = (Kpb_bar, Kdb_bar, tau_b, tau_e)
+    return _exact_part(
+        lambda window: exoskeleton_region(
+            *args, window=window, constants=constants, rtol=rtol
+        )
+    )
+
+
+def system_quadrant_part(system: DelaySystem, axes: GainAxes, rtol: float):
+    """:func:`exact_quadrant_part` of the PD plane of one vector system (at its
+    own plane delay)."""
+    return _exact_part(
+        lambda window: stable_region(system, None, window=window, axes=axes, rtol=rtol)
+    )
+
+
+def _exact_part(region_in):
+    """:func:`exact_quadrant_part` from ``region_in(window)``, the exact set."""
     try:
-        r = exoskeleton_region(*args, window="plane", constants=constants, rtol=rtol)
+        r = region_in("plane")
     except RuntimeError:
-        q = exoskeleton_region(*args, constants=constants, rtol=rtol)
+        q = region_in("first-quadrant")
         return None if q.empty else q.polygons
     if r.empty:
         return None
@@ -138,6 +165,15 @@ class Walk:
     def _model(self, tau_e: float):
         return exoskeleton_model(*self.args, tau_e, self.constants)
 
+    def _exact(self, tau_e: float):
+        return exact_quadrant_part(*self.args, tau_e, self.constants, self.rtol)
+
+    def _limit_points(self, t: float) -> np.ndarray:
+        """(K_pe, K_de) of :data:`LIMIT_STABLE` at the delay ``t``."""
+        J = (self.constants or BodyConstants()).inertia
+        pd = np.array(LIMIT_STABLE)
+        return np.column_stack([pd[:, 0] * J / t**2, pd[:, 1] * J / t])
+
     # -- the stable sets
     def part(self, tau_e: float, *, confirm: bool = True):
         """The first-quadrant stable set at ``tau_e`` (None when empty).
@@ -149,7 +185,7 @@ class Walk:
         sliver along an edge to the plane polygon's accuracy (the walks' ends
         need it; the scan for later intervals does not).
         """
-        dde, term, axes = exoskeleton_model(*self.args, tau_e, self.constants)
+        dde, term, axes = self._model(tau_e)
         quick = coarse_region(dde, term, axes, "first-quadrant")
         if not quick.is_empty:
             return quick
@@ -162,13 +198,13 @@ class Walk:
         part = None if plane is None else _quadrant_part(plane, plane.bounds)
         if part is not None:
             return part
-        return exact_quadrant_part(*self.args, tau_e, self.constants, self.rtol)
+        return self._exact(tau_e)
 
     def nonempty(self, t: float) -> bool:
         """Whether the set at a scan delay is non-empty (witnesses are added)."""
         if self.cover.holds(t):
             return True
-        if self.quick.empty(t):
+        if self.quick is not None and self.quick.empty(t):
             return False
         part = self.part(t, confirm=False)
         return part is not None and self.seed(part, t, 0) and self.cover.holds(t)
@@ -177,7 +213,7 @@ class Walk:
     def certify(self, points: np.ndarray, t: float) -> bool:
         """Add the points found stable at ``t`` (argument principle) with every
         delay gap on which they are stable; whether any was."""
-        dde, term, axes = exoskeleton_model(*self.args, t, self.constants)
+        dde, term, axes = self._model(t)
         ok = count_unstable(dde, term, axes, points[:, 0], points[:, 1]) == 0
         if not ok.any():
             return False
@@ -240,11 +276,9 @@ class Walk:
 
     def start(self) -> float | None:
         """A delay at or below ``lo`` at which a witness is certified."""
-        J = (self.constants or BodyConstants()).inertia
-        pd = np.array(LIMIT_STABLE)
         t = self.lo
-        pts = np.column_stack([pd[:, 0] * J / t**2, pd[:, 1] * J / t])
-        for p in pts:  # one is usually enough (counts at such gains are costly)
+        # one is usually enough (counts at such gains are costly)
+        for p in self._limit_points(t):
             if self.certify(p[None, :], t) and self.cover.holds(t):
                 return t
         while t >= 1e-7:
@@ -333,6 +367,56 @@ class Walk:
             and self.seed(part, t, sign, refine=refine)
             and self.cover.holds(t)
         )
+
+
+class SystemWalk(Walk):
+    """The witness walk on the PD plane of one vector system, over its plane
+    delay :math:`\\tau_p`; the gains are the plane's own :math:`(g_1, g_2)`.
+
+    As :class:`Walk` with the root counts on :math:`\\det\\Delta`, the crossing
+    delays of :class:`~delaystab.geometry.crossings.PlaneCrossingSampler` and the
+    exact sets of :func:`~delaystab.geometry.regions.stable_region` on the system
+    and the quick emptiness check of
+    :class:`~delaystab.geometry.quadrant.SystemQuadrantCheck`.
+    The limit witnesses of :data:`LIMIT_STABLE` are scaled with
+    :math:`1/\\kappa` (:func:`~delaystab.geometry.planecurve.limit_coupling`) for
+    :math:`J`: as
+    :math:`\\tau_p \\to 0` the plane loop at :math:`\\lambda = \\mu/\\tau_p`
+    reads :math:`\\mu^2 + \\kappa(g_1\\tau_p^2 + g_2\\tau_p\\mu)e^{-\\mu}
+    \\approx 0`. They are only candidates: each is proven by a root count.
+    """
+
+    def __init__(self, system: DelaySystem, rtol, tau_range, tol, grid):
+        self.system = check_pd_plane(system)
+        self.args = ()
+        self.constants, self.rtol, self.tol = None, rtol, tol
+        self.lo, self.hi = tau_range
+        self.grid = grid
+        self.spacing = float(grid[1] - grid[0])
+        names = exoskeleton_scale()
+        self.axes = GainAxes((1.0, 1.0), names=names.names, units=names.units)
+        self.sampler = PlaneCrossingSampler(self.system, self.hi)
+        self.quick = SystemQuadrantCheck(
+            self.system, self.axes, self.hi, self._model, sampler=self.sampler
+        )
+        self.cover = _Cover()
+        self.certified = True
+        self.kappa = limit_coupling(self.system)
+
+    def _model(self, tau_e: float):
+        return self.system.with_plane_tau(tau_e), None, self.axes
+
+    def _exact(self, tau_e: float):
+        return system_quadrant_part(
+            self.system.with_plane_tau(tau_e), self.axes, self.rtol
+        )
+
+    def _limit_points(self, t: float) -> np.ndarray:
+        if not self.kappa > 0:
+            return np.zeros((0, 2))
+        pd = np.array(LIMIT_STABLE)
+        J = 1.0 / self.kappa
+        return np.column_stack([pd[:, 0] * J / t**2, pd[:, 1] * J / t])
 
 
 def _quadrant_part(polygons, bounds):
