@@ -434,4 +434,24 @@ BAD_CLI = [
         "sway-stats --model double-pendulum --kdb 1",
         "--kdb",
     ),
+    (
+        "tau-e-max: a model file without a gain plane",
+        "tau-e-max --model-file tests/data/no-plane.yaml",
+        "has no plane",
+    ),
+    (
+        "tau-e-max: scalar reflex gain on a two-segment body",
+        "tau-e-max --model double-pendulum --kpb 2",
+        "--kpb",
+    ),
+    (
+        "tau-e-max: reflex options with a model file",
+        "tau-e-max --model-file config/models/eq27.yaml --tau-b 0.2",
+        "--tau-b",
+    ),
+    (
+        "tau-e-max: model parameter without a model",
+        "tau-e-max --tau-b 0.2 --kpb 2 --kdb 1 --param tau_a=0.1",
+        "--param",
+    ),
 ]

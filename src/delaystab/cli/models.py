@@ -29,9 +29,11 @@ __all__ = [
     "convergence_model",
     "model_chosen",
     "model_description",
+    "model_option",
     "model_system",
     "param",
     "plane_delay",
+    "plane_search_system",
     "region_model",
     "require_plane_delay",
     "require_reflex",
@@ -336,3 +338,27 @@ def model_description(args: argparse.Namespace) -> dict[str, str]:
     if args.model_file is not None:
         return {"model": "model file", "model_file": str(args.model_file)}
     return {"model": args.model, "model_params": json.dumps(dict(args.param))}
+
+
+def model_option(args: argparse.Namespace) -> str:
+    """The option that chose the model, for a message: ``--model NAME`` or
+    ``--model-file``."""
+    return "--model-file" if args.model_file is not None else f"--model {args.model}"
+
+
+def plane_search_system(args: argparse.Namespace) -> DelaySystem:
+    """The chosen model with its gain plane, for a search over the plane delay
+    (``tau-e-max``): the delay it is built with is replaced by the search (the
+    shortest delay searched, ``--tau-min``, for a built-in model; a model file's
+    ``plane.tau``). A model file without ``plane`` is refused."""
+    if args.model_file is not None:
+        system = model_system(args)
+        if system.plane is None:
+            raise UsageError(
+                "--model-file: the model file has no plane (the key plane: {tau, b, "
+                "c1, c2}); tau-e-max searches the plane delay"
+            )
+        return system
+    at = argparse.Namespace(**vars(args))
+    at.tau_e = args.tau_min
+    return model_system(at, plane=True)

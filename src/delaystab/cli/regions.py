@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 
 from ..geometry.regions import exoskeleton_region
-from ..geometry.tau_e_max import TAU_SCAN_MIN, tau_e_max
+from ..geometry.tau_e_max import TAU_SCAN_MIN, plane_tau_max, tau_e_max
 from ..store.atomic import write_netcdf
 from ..store.registry import AREA_UNITS
 from ..workflow.schema import default
@@ -26,7 +26,9 @@ from .models import (
     add_model_options,
     model_chosen,
     model_description,
+    model_option,
     plane_delay,
+    plane_search_system,
     region_model,
     require_plane_delay,
     require_reflex,
@@ -80,15 +82,27 @@ def _tau_e_max(args: argparse.Namespace) -> int:
             f"--tau-min ({args.tau_min:g}) must be smaller than --tau-max "
             f"({args.tau_max:g})"
         )
-    check_delay_ratio(args.tau_b, args.tau_min, args.tau_max)
-    r = tau_e_max(
-        args.kpb,
-        args.kdb,
-        args.tau_b,
-        tau_range=(args.tau_min, args.tau_max),
-        tol=args.tol,
-        scan_points=args.scan_points,
-    )
+    if model_chosen(args):
+        try:
+            r = plane_tau_max(
+                plane_search_system(args),
+                tau_range=(args.tau_min, args.tau_max),
+                tol=args.tol,
+                scan_points=args.scan_points,
+            )
+        except ValueError as err:
+            raise UsageError(f"{model_option(args)}: {err}") from None
+    else:
+        require_reflex(args)
+        check_delay_ratio(args.tau_b, args.tau_min, args.tau_max)
+        r = tau_e_max(
+            args.kpb,
+            args.kdb,
+            args.tau_b,
+            tau_range=(args.tau_min, args.tau_max),
+            tol=args.tol,
+            scan_points=args.scan_points,
+        )
     payload = {
         "tau_e_max": r.tau_e_max,
         "intervals": [[a, b] for a, b in r.intervals],
@@ -97,6 +111,8 @@ def _tau_e_max(args: argparse.Namespace) -> int:
         "certified": r.certified,
         "witness": None if r.witness is None else list(r.witness),
     }
+    if model_chosen(args):
+        payload["model"] = model_description(args)
     spans = ", ".join(f"({a:.6g}, {b:.6g}]" for a, b in r.intervals) or "none"
     if r.tau_e_max is None:
         head = f"stabilizable for every tau_e up to {r.tau_range[1]:g} s"
@@ -185,9 +201,11 @@ def register(sub) -> None:
         help="largest tolerable exoskeleton delay",
         description="End of the stabilizable exoskeleton-delay interval that "
         "starts at small tau_e (first quadrant), and every stabilizable interval "
-        "in the scanned range.",
+        "in the scanned range. With --model or --model-file: of that model's "
+        "plane delay (a model file's plane.tau is replaced by the search).",
     )
-    add_reflex(p)
+    add_reflex(p, defaults=(None, None, None))
+    add_model_options(p)
     p.add_argument(
         "--tau-min",
         type=delay,
