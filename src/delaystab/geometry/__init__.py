@@ -3,7 +3,8 @@
 * :mod:`.axes`: the map between a delay term's coefficients and physical gains;
 * :mod:`.dsubdivision`: the closed-form stability boundary (D-subdivision);
 * :mod:`.arrangement`, :mod:`.regions`: the stable set as exact polygons, its area;
-* :mod:`.tau_e_max`: the largest tolerable exoskeleton delay;
+* :mod:`.tau_e_max`: the largest tolerable exoskeleton delay (of eq. 27, and the
+  plane delay of any vector model with a PD plane);
 * :mod:`.grid_area`: the area of a level set of a grid (the cross-check);
 * :mod:`.outline`: polylines and boxes of a region.
 
@@ -21,7 +22,7 @@ from .regions import (
     exoskeleton_region,
     stable_region,
 )
-from .tau_e_max import TauEMaxResult, tau_e_max
+from .tau_e_max import TauEMaxResult, plane_tau_max, tau_e_max
 
 __all__ = [
     "WINDOWS",
@@ -35,6 +36,7 @@ __all__ = [
     "exoskeleton_scale",
     "grid_area",
     "pendulum_scale",
+    "plane_tau_max",
     "reflex_scale",
     "stable_region",
     "tau_e_max",
