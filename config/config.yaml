@@ -11,6 +11,12 @@
 galerkin:
   modes: 14            # N, shifted Legendre modes per state (integer >= 2; paper: 14)
 
+model:                 # the linear model studied (docs/model.md, "Your own model in
+                       # the pipeline"); examples in config/examples/
+  name: paper          # paper (eq. 27) | activation | double-pendulum
+  parameters: {}       # named parameters, e.g. {tau_a: 0.04}; not tau_b or gains
+  file: null           # or a model file, e.g. config/models/eq27.yaml, instead
+
 constants:             # body of eqs. 19-27
   mass: 60             # m, kg
   length: 1.0          # l, ankle to centre of mass, m
@@ -18,7 +24,8 @@ constants:             # body of eqs. 19-27
   gravity: 9.81        # g, m/s²
   torque_scale: 313.60 # T_θ^P(0) - T_θ^D(0), N·m per unit activation (eqs. 20, 22)
 
-reflex_gains:          # name: [K̄pb, K̄db], activation gains of eq. 18 (Fig. 3b)
+reflex_gains:          # name: [K̄pb, K̄db], activation gains of eq. 18 (Fig. 3b);
+                       # for the double-pendulum model name: {K_P: 2x2, K_D: 2x2}
   P0: [2.13, 0.69]     # stable unassisted, largest margin
   P1: [1.8, 1.0]       # unstable unassisted
   P2: [3.5, 1.6]

@@ -170,6 +170,60 @@ BAD_CONFIGS = [
         "sway_stats:\n  panels: [{gains: Q9, tau_b: 0.2, tau_e: 0.1}]\n",
         "sway_stats.panels[0].gains",
     ),
+    (
+        "unknown model parameter",
+        "model:\n  name: activation\n  parameters: {tau_x: 0.04}\n"
+        "nonlinear: {enabled: false}\n",
+        "model.parameters.tau_x",
+    ),
+    (
+        "model parameter out of range",
+        "model:\n  name: activation\n  parameters: {tau_a: 4}\n"
+        "nonlinear: {enabled: false}\n",
+        "model.parameters.tau_a",
+    ),
+    (
+        "model parameter the study sets (tau_b)",
+        "model:\n  name: activation\n  parameters: {tau_b: 0.2}\n",
+        "model.parameters.tau_b",
+    ),
+    (
+        "model file that does not exist",
+        "model:\n  file: config/models/missing.yaml\n",
+        "model.file",
+    ),
+    (
+        "model file and model name both given",
+        "model:\n  name: activation\n  file: config/models/eq27.yaml\n",
+        "model.name",
+    ),
+    (
+        "nonlinear model on another model",
+        "model:\n  name: activation\n",
+        "nonlinear.enabled",
+    ),
+    (
+        "pair gains for the double pendulum",
+        "model:\n  name: double-pendulum\nnonlinear: {enabled: false}\n",
+        "area_map.gains[0]",
+    ),
+    (
+        "matrix gains for the paper's model",
+        "reflex_gains:\n  M: {K_P: [[1, 0], [0, 1]], K_D: [[1, 0], [0, 1]]}\n"
+        "area_map:\n  gains: [M]\n",
+        "area_map.gains[0]",
+    ),
+    (
+        "gain matrix of the wrong shape",
+        "reflex_gains:\n  M: {K_P: [[1, 0, 0], [0, 1, 0]], K_D: [[1, 0], [0, 1]]}\n",
+        "reflex_gains.M.K_P[0]",
+    ),
+    (
+        "changed body constants on another model",
+        "model:\n  name: activation\nconstants: {mass: 70}\n"
+        "nonlinear: {enabled: false}\n",
+        "constants.mass",
+    ),
 ]
 
 #: Config overlays that look wrong to YAML but are right to a user: accepted.

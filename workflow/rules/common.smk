@@ -6,6 +6,10 @@ from delaystab.workflow.plan import Plan
 from delaystab.workflow.specs import to_params
 
 PLAN = Plan(config)
+# A study on another model says which products it leaves out (nothing is printed
+# for the paper's scalar path).
+for _note in PLAN.notes():
+    print(_note)
 
 # A damaged result file (truncated, garbage, unfinished, a stored value whose
 # checksum fails) is set aside as *.damaged: every result is a target of `rule all`,

@@ -49,6 +49,33 @@ $defs:
     minItems: 2
     maxItems: 2
     items: {type: number, minimum: -100, maximum: 100}
+  joint_matrix:
+    description: A 2x2 matrix (joint order ankle, hip), entries within +-10^5.
+    type: array
+    minItems: 2
+    maxItems: 2
+    items:
+      type: array
+      minItems: 2
+      maxItems: 2
+      items: {type: number, minimum: -100000, maximum: 100000}
+  joint_gains:
+    description: >
+      Reflex gains of the double-pendulum model: K_P in N m/rad and K_D in
+      N m s/rad, 2x2 (joint order ankle, hip).
+    type: object
+    additionalProperties: false
+    required: [K_P, K_D]
+    properties:
+      K_P: {$ref: "#/$defs/joint_matrix"}
+      K_D: {$ref: "#/$defs/joint_matrix"}
+  reflex_set:
+    description: >
+      A gain set in the form its model needs: [Kpb_bar, Kdb_bar] (paper,
+      activation) or {K_P, K_D} (double-pendulum).
+    oneOf:
+      - {$ref: "#/$defs/gains"}
+      - {$ref: "#/$defs/joint_gains"}
   name:
     description: >
       A gain-set name: an ASCII letter, then ASCII letters, digits or
@@ -87,6 +114,40 @@ properties:
         minimum: 2
         maximum: 64
         default: 14
+  model:
+    description: >
+      The linear model of the study (docs/model.md, "Your own model in the
+      pipeline"): a built-in model by name with named parameters, or a model
+      file. The paper's eq. 27 (name paper, no parameters) runs the scalar
+      Galerkin path of the paper reproduction; every other model runs the
+      vector-system path, which plans the area map (Fig. 7 study, areas,
+      health, Figs. 6-7) and the Fig. 4/5 panels only.
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      name:
+        description: >
+          A built-in model: paper (eq. 27), activation (a first-order muscle
+          activation lag) or double-pendulum (ankle and hip).
+        enum: [paper, activation, double-pendulum]
+        default: paper
+      parameters:
+        description: >
+          Named parameters of the model (docs/model.md), e.g. {tau_a: 0.04};
+          matrices as lists of lists. tau_b and the reflex gains are not given
+          here: they come from the study's tau_b axes and reflex_gains.
+        type: object
+        default: {}
+      file:
+        description: >
+          A model file (YAML, docs/model.md "Model files"), path relative to
+          the working directory, instead of name/parameters. Its reflex terms
+          are its own (one implicit gain set named after the file's stem); the
+          tau_b axes replace its single non-plane delay, the tau_e axes its
+          plane delay.
+        type: [string, "null"]
+        default: null
   constants:
     description: Body of eqs. 19-27.
     type: object
@@ -109,11 +170,15 @@ properties:
           10^6).
         default: 313.60
   reflex_gains:
-    description: "Gain sets name: [Kpb_bar, Kdb_bar], activation gains of eq. 18."
+    description: >
+      Gain sets, name: [Kpb_bar, Kdb_bar] (activation gains of eq. 18; models
+      paper and activation) or name: {K_P, K_D} (2x2 joint gain matrices of
+      the double-pendulum model). A study uses the sets its keys name; each must
+      have its model's form.
     type: object
     minProperties: 1
     propertyNames: {$ref: "#/$defs/name"}
-    additionalProperties: {$ref: "#/$defs/gains"}
+    additionalProperties: {$ref: "#/$defs/reflex_set"}
   area_map:
     description: The Fig. 7 study, the stable area in the (Kpe, Kde) plane.
     type: object

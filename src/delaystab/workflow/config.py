@@ -10,6 +10,7 @@ allowed, before any job starts.
 
 from __future__ import annotations
 
+import json
 import math
 import re
 from collections.abc import Mapping, Sequence
@@ -21,17 +22,25 @@ from jsonschema.exceptions import ValidationError, best_match
 from snakemake.exceptions import WorkflowError
 from snakemake.utils import validate
 
+from ..geometry.planecurve import check_pd_plane
+from ..model.bodies import MODELS
+from ..model.modelfile import read_model_file
+from ..study.models import FILE_MODEL, ModelSpec, file_sha256
 from ..timedomain.model import DORSI_FIT, PLANTAR_FIT
 from ..timedomain.steps import commensurate_step
 from .budget import check_budget
-from .schema import SCHEMA_PATH, nonlinear_relations
+from .schema import NAME_PATTERN, SCHEMA_PATH, default, nonlinear_relations
 
 __all__ = [
     "ConfigError",
     "axis_values",
     "check_config",
+    "check_model",
     "chunk_combinations",
     "coerce_numbers",
+    "scalar_path",
+    "study_gain_sets",
+    "study_model",
     "validate_config",
 ]
 
@@ -232,10 +241,14 @@ def check_config(config: Mapping[str, Any]) -> None:
     not defined in ``reflex_gains``, and work beyond the ``limits`` section
     (:mod:`~delaystab.workflow.budget`); raises :class:`ConfigError`.
     """
+    for name, value in config["reflex_gains"].items():
+        _gain_numbers(f"reflex_gains.{name}", value)
+    model = check_model(config)
+    if not scalar_path(model):
+        check_model_study(config, model)
+        return
     gains = config["reflex_gains"]
-    for name, pair in gains.items():
-        for i, v in enumerate(pair):
-            _number(f"reflex_gains.{name}[{i}]", v)
+    _pairs_only(config, model)
     for key, val in config["constants"].items():
         _number(f"constants.{key}", val)
     for key, val in config["health"].items():
@@ -357,3 +370,245 @@ def chunk_combinations(
     """
     pairs = [(i, j) for i in range(len(tau_b)) for j in range(len(tau_e))]
     return [pairs[k : k + chunk_size] for k in range(0, len(pairs), chunk_size)]
+
+
+# ------------------------------------------------------------------- model
+#: Parameters a study sets itself: the delay from its tau_b axes, the gains
+#: from reflex_gains.
+STUDY_PARAMETERS = ("tau_b", "Kpb", "Kdb", "K_P", "K_D")
+
+
+def _gain_numbers(path: str, value: Any) -> None:
+    """Every number of a gain set (a pair or {K_P, K_D} matrices) is finite."""
+    if isinstance(value, Mapping):
+        for key, rows in value.items():
+            for i, row in enumerate(rows):
+                for j, v in enumerate(row):
+                    _number(f"{path}.{key}[{i}][{j}]", v)
+        return
+    for i, v in enumerate(value):
+        _number(f"{path}[{i}]", v)
+
+
+def study_model(config: Mapping[str, Any]) -> ModelSpec:
+    """The study's model (the ``model`` section of a validated config)."""
+    m = config["model"]
+    if m["file"] is not None:
+        return ModelSpec(FILE_MODEL, "{}", str(m["file"]), file_sha256(m["file"]))
+    return ModelSpec(str(m["name"]), json.dumps(dict(m["parameters"]), sort_keys=True))
+
+
+def scalar_path(model: ModelSpec) -> bool:
+    """Whether the study runs the paper's scalar path: model ``paper`` with every
+    parameter 0 (no exoskeleton inertia, no torque lag), i.e. eq. 27."""
+    return model.name == "paper" and all(float(v) == 0 for v in model.params.values())
+
+
+def file_gain_set(model: ModelSpec) -> str:
+    """The one gain set of a model file: the file's stem."""
+    return Path(model.file).stem
+
+
+def study_gain_sets(
+    config: Mapping[str, Any], model: ModelSpec
+) -> dict[str, dict[str, Any]]:
+    """Every gain set the study may name, as model parameters: ``{Kpb, Kdb}`` for
+    a pair, ``{K_P, K_D}`` for matrices; a model file has one, named after its
+    stem, with no parameters (its reflex terms are its own)."""
+    if model.name == FILE_MODEL:
+        return {file_gain_set(model): {}}
+    out: dict[str, dict[str, Any]] = {}
+    for name, value in config["reflex_gains"].items():
+        if isinstance(value, Mapping):
+            out[name] = {"K_P": value["K_P"], "K_D": value["K_D"]}
+        else:
+            out[name] = {"Kpb": float(value[0]), "Kdb": float(value[1])}
+    return out
+
+
+def check_model(config: Mapping[str, Any]) -> ModelSpec:
+    """The ``model`` section: a built-in model with parameters in their ranges
+    (:data:`delaystab.model.bodies.MODELS`), or a model file read and checked
+    (:func:`delaystab.model.modelfile.read_model_file`) with one non-plane delay
+    and a PD plane; raises :class:`ConfigError` naming the key."""
+    m = config["model"]
+    if m["file"] is not None:
+        return _check_model_file(config)
+    name = m["name"]
+    table = {p.name: p for p in MODELS[name]}
+    for key, value in m["parameters"].items():
+        path = f"model.parameters.{key}"
+        if key in STUDY_PARAMETERS and key in table:
+            what = (
+                "the tau_b axes (area_map.tau_b, charts.fig4/fig5 tau_b)"
+                if key == "tau_b"
+                else "reflex_gains"
+            )
+            _fail(path, value, f"set by the study: it comes from {what}")
+        if key not in table:
+            allowed = [k for k in table if k not in STUDY_PARAMETERS]
+            _fail(
+                path,
+                value,
+                f"not a parameter of model {name!r} (its parameters: "
+                f"{', '.join(allowed)}; docs/model.md)",
+            )
+        p = table[key]
+        try:
+            p.check(value)
+        except ValueError:
+            what = "a number" if not p.shape else f"a {p.shape[0]}x{p.shape[1]} matrix"
+            _fail(
+                path,
+                value,
+                f"expected {what} in [{p.lo:g}, {p.hi:g}] {p.unit} ({p.doc})",
+            )
+    return study_model(config)
+
+
+def _check_model_file(config: Mapping[str, Any]) -> ModelSpec:
+    m = config["model"]
+    path = m["file"]
+    if m["name"] != "paper":
+        _fail(
+            "model.name",
+            m["name"],
+            "give model.name or model.file, not both (model.file is set)",
+        )
+    if m["parameters"]:
+        _fail(
+            "model.parameters",
+            m["parameters"],
+            "a model file has no named parameters; write them into the file",
+        )
+    try:
+        system = read_model_file(path).system
+    except ValueError as err:
+        _fail("model.file", path, str(err))
+    if system.plane is None:
+        _fail("model.file", path, "the file needs a plane: the study's (Kpe, Kde)")
+    if len(system.delays) != 1:
+        _fail(
+            "model.file",
+            path,
+            f"the file has {len(system.delays)} non-plane delays; the tau_b axes "
+            "replace exactly one (write the others into a file per study)",
+        )
+    try:
+        check_pd_plane(system)
+    except ValueError as err:
+        _fail("model.file", path, str(err))
+    stem = Path(path).stem
+    if not re.fullmatch(NAME_PATTERN, stem):
+        _fail(
+            "model.file",
+            path,
+            "its stem names the study's gain set: an ASCII letter followed by "
+            "ASCII letters, digits or underscores",
+        )
+    if stem in config["reflex_gains"]:
+        _fail(
+            "model.file",
+            path,
+            f"its gain set {stem!r} (the file's stem) is also a key of "
+            "reflex_gains; rename the file or the key",
+        )
+    return study_model(config)
+
+
+def _form(model: ModelSpec) -> str:
+    return "matrices" if model.name == "double-pendulum" else "pair"
+
+
+def _check_form(
+    path: str, name: str, config: Mapping[str, Any], model: ModelSpec
+) -> None:
+    """Gain set ``name`` (named at ``path``) exists and has the model's form."""
+    sets = study_gain_sets(config, model)
+    if model.name == FILE_MODEL:
+        if name not in sets:
+            _fail(
+                path,
+                name,
+                "a model file's reflex terms are its own: its one gain set is "
+                f"{file_gain_set(model)!r} (the file's stem)",
+            )
+        return
+    _known_one(path, name, config["reflex_gains"])
+    is_pair = "Kpb" in sets[name]
+    if _form(model) == "pair" and not is_pair:
+        _fail(
+            path,
+            name,
+            f"model {model.name} takes gain sets [Kpb_bar, Kdb_bar]; "
+            f"reflex_gains.{name} holds K_P, K_D",
+        )
+    if _form(model) == "matrices" and is_pair:
+        _fail(
+            path,
+            name,
+            f"model {model.name} takes gain sets {{K_P: 2x2, K_D: 2x2}} (N m/rad, "
+            f"N m s/rad; joint order ankle, hip); reflex_gains.{name} is a pair",
+        )
+
+
+def _pairs_only(config: Mapping[str, Any], model: ModelSpec) -> None:
+    """On the scalar path every gain set a product names is a pair."""
+    c = config["charts"]
+    named = [
+        (f"area_map.gains[{i}]", g) for i, g in enumerate(config["area_map"]["gains"])
+    ]
+    named += [
+        (f"tau_e_max.gains[{i}]", g) for i, g in enumerate(config["tau_e_max"]["gains"])
+    ]
+    named += [
+        (f"charts.fig3b.points[{i}]", g) for i, g in enumerate(c["fig3b"]["points"])
+    ]
+    for fig in ("fig4", "fig5"):
+        named += [
+            (f"charts.{fig}[{i}].gains", p["gains"]) for i, p in enumerate(c[fig])
+        ]
+    for i, p in enumerate(config["sway_stats"]["panels"] or ()):
+        named.append((f"sway_stats.panels[{i}].gains", p["gains"]))
+    for path, name in named:
+        if name in config["reflex_gains"]:
+            _check_form(path, name, config, model)
+
+
+def check_model_study(config: Mapping[str, Any], model: ModelSpec) -> None:
+    """A study on another model than the paper's scalar path: the paper's body
+    constants, no nonlinear model (the paper's body only), every gain set named
+    by the area map and the Fig. 4/5 panels of the model's form, the axes, and
+    the work limits."""
+    label = model.file if model.name == FILE_MODEL else model.name
+    for key, val in config["constants"].items():
+        _number(f"constants.{key}", val)
+        if val != default(f"constants.{key}"):
+            _fail(
+                f"constants.{key}",
+                val,
+                f"the constants are the paper's scalar path's; model {label} has "
+                "its own body (docs/model.md): leave constants at their defaults",
+            )
+    if config["nonlinear"]["enabled"]:
+        _fail(
+            "nonlinear.enabled",
+            True,
+            "the nonlinear model (eqs. 17-22) is the paper's body only; set "
+            f"nonlinear.enabled: false for model {label}",
+        )
+    for key, val in config["health"].items():
+        _number(f"health.{key}", val)
+    a = config["area_map"]
+    for i, name in enumerate(a["gains"]):
+        _check_form(f"area_map.gains[{i}]", name, config, model)
+    axis_values("area_map.tau_b", a["tau_b"])
+    axis_values("area_map.tau_e", a["tau_e"])
+    c = config["charts"]
+    for fig in ("fig4", "fig5"):
+        for i, p in enumerate(c[fig]):
+            _check_form(f"charts.{fig}[{i}].gains", p["gains"], config, model)
+            _number(f"charts.{fig}[{i}].tau_b", p["tau_b"])
+            _number(f"charts.{fig}[{i}].tau_e", p["tau_e"])
+    check_nonlinear(config)
+    check_budget(config, _fail)

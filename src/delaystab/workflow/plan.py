@@ -8,6 +8,7 @@ configured names.
 
 from __future__ import annotations
 
+import json
 import re
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
@@ -18,8 +19,15 @@ from ..model.models import BodyConstants
 from ..model.paper import REFLEX_POINTS
 from ..store import layout
 from ..study.health import HealthTolerances
+from ..study.models import ModelSpec, reflex_pair
 from ..study.settings import DesignSettings
-from .config import axis_values, chunk_combinations
+from .config import (
+    axis_values,
+    chunk_combinations,
+    scalar_path,
+    study_gain_sets,
+    study_model,
+)
 from .plan_nonlinear import NonlinearSpecs
 from .specs import (
     AggregateSpec,
@@ -27,6 +35,9 @@ from .specs import (
     ConvergenceSpec,
     DesignAggregateSpec,
     FigureSpec,
+    ModelAggregateSpec,
+    ModelChunkSpec,
+    ModelPanelChartSpec,
     PanelChartSpec,
     PendulumChartSpec,
     ReflexChartSpec,
@@ -37,7 +48,10 @@ from .specs import (
 __all__ = [
     "DESIGN_FIGURES",
     "FIGURES",
+    "FIGURE_PRODUCTS",
+    "MODEL_PRODUCTS",
     "NONLINEAR_FIGURES",
+    "PRODUCTS",
     "SWAY_STATS_FIGURES",
     "FigureJob",
     "Plan",
@@ -90,6 +104,42 @@ FIGURES = (
     ("sway_stats", "figure_sway_stats", "sway_stats.rst"),
 )
 
+#: The products of a study (:meth:`Plan.products`): the area map (chunks,
+#: ``areas.nc``, its tables), the Fig. 2 and Fig. 3(b) charts, the Fig. 4/5
+#: panels, τ_e*, the design, the nonlinear model, the sway statistics and the
+#: paper's tables (Table I, Fig. 3(a) convergence).
+PRODUCTS = (
+    "area_map",
+    "fig2",
+    "fig3b",
+    "panels",
+    "tau_e_max",
+    "design",
+    "nonlinear",
+    "sway_stats",
+    "tables",
+)
+
+#: What a study on another model than the paper's scalar path plans.
+MODEL_PRODUCTS = frozenset({"area_map", "panels"})
+
+#: The product each figure draws.
+FIGURE_PRODUCTS = {
+    "fig2": "fig2",
+    "fig3": "fig3b",
+    "fig4": "panels",
+    "fig5": "panels",
+    "fig6": "area_map",
+    "fig7": "area_map",
+    "tau_e_max": "tau_e_max",
+    "sway4": "nonlinear",
+    "sway5": "nonlinear",
+    "recovery": "nonlinear",
+    "design": "design",
+    "design_margin": "design",
+    "sway_stats": "sway_stats",
+}
+
 #: The figures of the nonlinear model (planned only with ``nonlinear.enabled``).
 NONLINEAR_FIGURES = frozenset({"sway4", "sway5", "recovery"})
 
@@ -113,20 +163,30 @@ class Plan(NonlinearSpecs):
 
     def __init__(self, config: Mapping[str, Any]) -> None:
         self.config = config
+        #: The study's model; the paper's scalar path unless the ``model``
+        #: section chooses another.
+        self.model = study_model(config) if "model" in config else ModelSpec("paper")
+        self.scalar = scalar_path(self.model)
+        #: Every gain set by name, as model parameters.
+        self.gain_sets = study_gain_sets(config, self.model)
+        self.nonlinear = config["nonlinear"]
         area = config["area_map"]
         self.tau_b = axis_values("area_map.tau_b", area["tau_b"])
         self.tau_e = axis_values("area_map.tau_e", area["tau_e"])
         self.chunks = chunk_combinations(self.tau_b, self.tau_e, area["chunk_size"])
         self.gains = list(area["gains"])
-        self.tau_e_max_gains = list(config["tau_e_max"]["gains"])
+        products = self.products()
+        self.tau_e_max_gains = (
+            list(config["tau_e_max"]["gains"]) if "tau_e_max" in products else []
+        )
         charts = config["charts"]
         self.panels: dict[str, Mapping[str, Any]] = {}
         for fig in ("fig4", "fig5"):
             names = panel_names(fig, len(charts[fig]))
             self.panels.update(zip(names, charts[fig], strict=True))
-        self.charts = ["fig2", "fig3b", *self.panels]
-        self.nonlinear = config["nonlinear"]
-        on = bool(self.nonlinear["enabled"])
+        fixed = [c for c in ("fig2", "fig3b") if c in products]
+        self.charts = [*fixed, *self.panels]
+        on = "nonlinear" in products
         #: Figures with a sway job; Fig. 5 panels with a recovery map, by gain set.
         self.sway_figures = ["fig4", "fig5"] if on else []
         self.basin_panels = {
@@ -134,6 +194,41 @@ class Plan(NonlinearSpecs):
         }
 
     # --------------------------------------------------------------- helpers
+    def products(self) -> frozenset[str]:
+        """The products this study plans (names of :data:`PRODUCTS`).
+
+        The one place that decides them: the paper's scalar path has every
+        product, less those switched off (``design.enabled``,
+        ``nonlinear.enabled``, ``sway_stats.enabled``); another model has
+        :data:`MODEL_PRODUCTS` (the nonlinear model is the paper's body only;
+        τ_e*, the design, the sway statistics and the Fig. 3(b) chart are not
+        planned on models in this version).
+        """
+        out = set(PRODUCTS) if self.scalar else set(MODEL_PRODUCTS)
+        for product, section in (
+            ("design", "design"),
+            ("nonlinear", "nonlinear"),
+            ("sway_stats", "sway_stats"),
+        ):
+            if not self.config[section]["enabled"]:
+                out.discard(product)
+        return frozenset(out)
+
+    def notes(self) -> list[str]:
+        """Lines for the run's start: the products a model study leaves out."""
+        if self.scalar:
+            return []
+        missing = [p for p in PRODUCTS if p not in MODEL_PRODUCTS]
+        what = self.model.file or self.model.name
+        return [
+            f"NOTE: model {what}: planned {', '.join(sorted(MODEL_PRODUCTS))}; "
+            f"not planned on this model: {', '.join(missing)}"
+        ]
+
+    def reflex(self, gains: str) -> str:
+        """Gain set ``gains`` as model parameters (JSON)."""
+        return json.dumps(self.gain_sets[gains], sort_keys=True)
+
     @cached_property
     def constants(self) -> BodyConstants:
         return BodyConstants(
@@ -142,7 +237,7 @@ class Plan(NonlinearSpecs):
 
     @property
     def design_enabled(self) -> bool:
-        return bool(self.config["design"]["enabled"])
+        return "design" in self.products()
 
     def design_settings(self) -> DesignSettings:
         """The design knobs; all zero when the design is off."""
@@ -159,7 +254,7 @@ class Plan(NonlinearSpecs):
 
     @property
     def sway_stats_enabled(self) -> bool:
-        return bool(self.config["sway_stats"]["enabled"])
+        return "sway_stats" in self.products()
 
     def sway_stats_panels(
         self,
@@ -204,7 +299,9 @@ class Plan(NonlinearSpecs):
         return int(self.config["galerkin"]["modes"])
 
     def pair(self, gains: str) -> tuple[float, float]:
-        return _pair(self.config["reflex_gains"][gains])
+        """(K̄pb, K̄db) of a gain set; NaN for one without them (matrices, a
+        model file's own terms)."""
+        return reflex_pair(self.gain_sets.get(gains, {}))
 
     @staticmethod
     def choice(names: Sequence[str]) -> str:
@@ -274,7 +371,12 @@ class Plan(NonlinearSpecs):
     def chunk_spec(self, gains: str, chunk: str | int) -> AreaMapChunkSpec:
         k = int(chunk)
         area = self.config["area_map"]
-        return AreaMapChunkSpec(
+        kind, extra = AreaMapChunkSpec, {}
+        if not self.scalar:
+            kind = ModelChunkSpec
+            extra = {"model": self.model, "reflex": self.reflex(gains)}
+        return kind(
+            **extra,
             gains=gains,
             pair=self.pair(gains),
             chunk=k,
@@ -300,7 +402,11 @@ class Plan(NonlinearSpecs):
 
     def aggregate_spec(self) -> AggregateSpec:
         h = self.config["health"]
-        return AggregateSpec(
+        kind, extra = AggregateSpec, {}
+        if not self.scalar:
+            kind, extra = ModelAggregateSpec, {"model": self.model}
+        return kind(
+            **extra,
             gains=tuple((g, self.pair(g)) for g in self.gains),
             tau_b=tuple(float(t) for t in self.tau_b),
             tau_e=tuple(float(t) for t in self.tau_e),
@@ -336,8 +442,13 @@ class Plan(NonlinearSpecs):
                 points=tuple((p, self.pair(p)) for p in f["points"]),
             )
         p = self.panels[name]
-        return PanelChartSpec(
+        kind, extra = PanelChartSpec, {}
+        if not self.scalar:
+            kind = ModelPanelChartSpec
+            extra = {"model": self.model, "reflex": self.reflex(p["gains"])}
+        return kind(
             **common,
+            **extra,
             constants=self.constants,
             gains=p["gains"],
             pair=self.pair(p["gains"]),
@@ -358,7 +469,8 @@ class Plan(NonlinearSpecs):
     def convergence_spec(self) -> ConvergenceSpec:
         """Fig. 3(a) at P0 (the configured P0 if any, else the paper's)."""
         gains = self.config["reflex_gains"]
-        pair = _pair(gains["P0"]) if "P0" in gains else REFLEX_POINTS["P0"]
+        given = gains.get("P0")
+        pair = _pair(given) if isinstance(given, list) else REFLEX_POINTS["P0"]
         return ConvergenceSpec(
             pair=pair,
             tau_b=float(self.config["charts"]["fig3b"]["tau_b"]),
@@ -371,13 +483,11 @@ class Plan(NonlinearSpecs):
         """One :class:`FigureJob` per row of :data:`FIGURES` (the nonlinear
         figures only with ``nonlinear.enabled``, the design figures only with
         ``design.enabled``)."""
-        on = bool(self.nonlinear["enabled"])
+        products = self.products()
         return [
             self._figure(name, rule, caption)
             for name, rule, caption in FIGURES
-            if (on or name not in NONLINEAR_FIGURES)
-            and (self.design_enabled or name not in DESIGN_FIGURES)
-            and (self.sway_stats_enabled or name not in SWAY_STATS_FIGURES)
+            if FIGURE_PRODUCTS[name] in products
         ]
 
     def _figure(self, name: str, rule: str, caption: str) -> FigureJob:
@@ -450,7 +560,7 @@ class Plan(NonlinearSpecs):
         out.append(_results(layout.AREAS))
         out += [_results(layout.sway_file(f)) for f in self.sway_figures]
         out += [f for files in self.recovery_chunk_files().values() for f in files]
-        if self.nonlinear["enabled"]:
+        if "nonlinear" in self.products():
             out.append(_results(layout.RECOVERY))
         if self.design_enabled:
             out.append(_results(layout.DESIGN))
@@ -465,18 +575,15 @@ class Plan(NonlinearSpecs):
         deleted one is rebuilt and everything made from it is remade, instead of
         "Nothing to be done" over results that no longer match their inputs.
         """
+        products = self.products()
         out = self.data_files()
-        out += [
-            _results(p)
-            for p in (
-                layout.AREAS_TABLE,
-                layout.HEALTH_TABLE,
-                layout.TABLE1,
-                layout.CONVERGENCE_TABLE,
-                layout.TAU_E_MAX_TABLE,
-            )
-        ]
-        if self.nonlinear["enabled"]:
+        tables = [layout.AREAS_TABLE, layout.HEALTH_TABLE]
+        if "tables" in products:
+            tables += [layout.TABLE1, layout.CONVERGENCE_TABLE]
+        if "tau_e_max" in products:
+            tables.append(layout.TAU_E_MAX_TABLE)
+        out += [_results(p) for p in tables]
+        if "nonlinear" in products:
             out.append(_results(layout.RECOVERY_TABLE))
         if self.design_enabled:
             out.append(_results(layout.DESIGN_TABLE))

@@ -18,6 +18,7 @@ from typing import Any, TypeVar
 
 from ..model.models import BodyConstants
 from ..study.health import HealthTolerances
+from ..study.models import ModelSpec
 from ..study.settings import DesignSettings
 
 __all__ = [
@@ -26,6 +27,9 @@ __all__ = [
     "ConvergenceSpec",
     "DesignAggregateSpec",
     "FigureSpec",
+    "ModelAggregateSpec",
+    "ModelChunkSpec",
+    "ModelPanelChartSpec",
     "NonlinearSettings",
     "PanelChartSpec",
     "PendulumChartSpec",
@@ -247,6 +251,34 @@ class FigureSpec:
     name: str
     dpi: int
     options: Mapping[str, Any] = dataclasses.field(default_factory=dict)
+
+
+# ----------------------------------------------------- specs of a model study
+# A study on another model than the paper's scalar path (the ``model`` config
+# section): the scalar spec plus the model and the gain set as model parameters
+# (``reflex``, JSON). The default study keeps the scalar specs, field for field.
+@dataclass(frozen=True)
+class ModelChunkSpec(AreaMapChunkSpec):
+    """One area-map job on a model; ``pair`` is NaN for gain sets without
+    (K̄pb, K̄db), ``design`` all zero (not planned on models yet)."""
+
+    model: ModelSpec
+    reflex: str
+
+
+@dataclass(frozen=True)
+class ModelAggregateSpec(AggregateSpec):
+    """The aggregate of a model study."""
+
+    model: ModelSpec
+
+
+@dataclass(frozen=True)
+class ModelPanelChartSpec(PanelChartSpec):
+    """A Fig. 4/5-type panel of a model study."""
+
+    model: ModelSpec
+    reflex: str
 
 
 # ------------------------------------------------------------------- codec
