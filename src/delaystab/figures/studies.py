@@ -124,7 +124,9 @@ def fig7(areas: str) -> Figure:
             cb = fig.colorbar(mesh, ax=ax)
             cb.set_label(label("log10_area"))
         kp, kd = float(ds.Kpb[k]), float(ds.Kdb[k])
-        ax.set_title(rf"({_LETTERS[k % 26]}) {name} = ({kp:g}, {kd:g})", fontsize=10)
+        # a gain set without (Kpb_bar, Kdb_bar) (matrices, a model file) by name
+        pair = f" = ({kp:g}, {kd:g})" if np.isfinite(kp) and np.isfinite(kd) else ""
+        ax.set_title(rf"({_LETTERS[k % 26]}) {name}{pair}", fontsize=10)
         ax.set_xlabel(label("tau_b"))
         ax.set_ylabel(label("tau_e"))
         ax.set_xlim(tb[0] - 0.5 * _step(tb), tb[-1] + 0.5 * _step(tb))

@@ -12,15 +12,20 @@ from __future__ import annotations
 from collections.abc import Mapping
 
 import numpy as np
+import xarray as xr
 
+from ..geometry.outline import boundary_polyline, padded_window, region_outline
+from ..geometry.regions import stable_region
 from ..model.system import DelaySystem
 from ..spectrum.planemap import margin_map
 from ..spectrum.system import DEFAULT_NODES, relative_residual, rightmost_system
 from ..store.netcdf import Fields
 from ..store.provenance import provenance_attrs
-from ..store.registry import attrs
+from ..store.registry import attrs, axis_attrs
+from .areamap_model import plane_axes
+from .chart_fields import gain_coords, root_variables
 
-__all__ = ["CHART_METHODS", "model_chart_fields"]
+__all__ = ["CHART_METHODS", "model_chart_fields", "model_panel"]
 
 #: ``fast``: certified tracking (:func:`~delaystab.spectrum.planemap.margin_map`);
 #: ``eig``: the reference, collocation of every point
@@ -97,5 +102,66 @@ def model_chart_fields(
             "Conventions": "CF-1.10",
             "rightmost_method": how,
             **provenance_attrs(modes=nodes, what="model_chart"),
+        },
+    )
+
+
+def model_panel(
+    name: str,
+    gains: str,
+    system: DelaySystem,
+    tau_b: float,
+    tau_e: float,
+    *,
+    resolution: int,
+    modes: int,
+    config: Mapping[str, object] | None = None,
+    description: Mapping[str, object] | None = None,
+) -> xr.Dataset:
+    """A Fig. 4/5-type panel of any model: margin map and exact boundary.
+
+    The chart dataset of :func:`delaystab.study.charts.exoskeleton_panel` (same
+    variables, dimensions and attributes ``gains``, ``tau_b``, ``tau_e``,
+    ``stable_area``) for one system with a PD plane
+    :math:`(K_{pe}, K_{de})`: the stable set from
+    :func:`~delaystab.geometry.regions.stable_region` on the system, the margin
+    map by certified tracking (:func:`~delaystab.spectrum.planemap.margin_map`)
+    over the padded bounding box of the set, plus ``relative_residual`` and
+    ``certified``; ``description`` (the model) goes into the attributes.
+    """
+    axes = plane_axes()
+    region = stable_region(system, None, window="first-quadrant", axes=axes)
+    x0, x1, y0, y1 = padded_window(region.bbox)
+    x = np.linspace(x0, x1, resolution)
+    y = np.linspace(y0, y1, resolution)
+    fast = margin_map(system, x, y, modes)
+    dims = axes.names
+    variables = root_variables(fast.result, dims)
+    variables["relative_residual"] = (
+        dims,
+        fast.relative_residual,
+        attrs("relative_residual"),
+    )
+    variables["certified"] = (dims, fast.verified.astype(np.int8), attrs("certified"))
+    for kind, dim, pts in (
+        ("boundary", "boundary_point", region_outline(region)),
+        ("dsubdivision", "curve_point", boundary_polyline(region)),
+    ):
+        for k, suffix in enumerate("xy"):
+            variables[f"{kind}_{suffix}"] = (dim, pts[:, k], axis_attrs(kind, dims[k]))
+    return xr.Dataset(
+        variables,
+        coords=gain_coords(axes, x, y),
+        attrs={
+            "chart": name,
+            **dict(description or {}),
+            "gains": gains,
+            "tau_b": float(tau_b),
+            "tau_e": float(tau_e),
+            "states": system.n,
+            "stable_area": float(region.area),
+            "stable_area_error": float(region.error_estimate),
+            "stable_set_empty": int(region.empty),
+            **provenance_attrs(modes=modes, config=config, what=f"chart {name}"),
         },
     )

@@ -19,7 +19,13 @@ from ...study.aggregate import (
 )
 from ...study.design import DESIGN_HEADER, design_dataset, design_rows
 from ...study.health import exceeded
-from ..specs import AggregateSpec, DesignAggregateSpec, from_params
+from ...study.models import model_attrs
+from ..specs import (
+    AggregateSpec,
+    DesignAggregateSpec,
+    ModelAggregateSpec,
+    from_params,
+)
 from .common import log, provenance
 
 __all__ = ["run_aggregate", "run_aggregate_design"]
@@ -37,7 +43,9 @@ def run_aggregate(
     Combinations whose numbers exceed a health tolerance are logged and printed as
     warnings, flagged in the ``health`` variable, and listed in ``out_health``.
     """
-    spec = from_params(AggregateSpec, params)
+    spec = from_params(
+        ModelAggregateSpec if "model" in params else AggregateSpec, params
+    )
     gains = dict(spec.gains)
     ds = aggregate(
         chunks,
@@ -50,6 +58,8 @@ def run_aggregate(
         modes=spec.modes,
         results_dir=Path(out_nc).parent,
     )
+    if isinstance(spec, ModelAggregateSpec):
+        ds.attrs.update(model_attrs(spec.model))
     bad = np.argwhere(ds.health.values != 0)
     for g, i, j in bad:
         mask = int(ds.health.values[g, i, j])

@@ -2,13 +2,16 @@
 
 from __future__ import annotations
 
+import json
 import time
 from collections.abc import Mapping
 from typing import Any
 
 from ...store.chunks import write_chunk
 from ...study.areamap import chunk_attrs, chunk_fields, compute_chunk
-from ..specs import AreaMapChunkSpec, from_params
+from ...study.areamap_model import compute_chunk_model
+from ...study.models import model_attrs
+from ..specs import AreaMapChunkSpec, ModelChunkSpec, from_params
 from .common import log, provenance
 
 __all__ = ["run_area_map_chunk"]
@@ -16,7 +19,8 @@ __all__ = ["run_area_map_chunk"]
 
 def run_area_map_chunk(params: Mapping[str, Any], out, *, threads: int = 1) -> None:
     """Rule ``area_map_chunk``: compute one chunk and write its HDF5 file."""
-    spec = from_params(AreaMapChunkSpec, params)
+    model = "model" in params
+    spec = from_params(ModelChunkSpec if model else AreaMapChunkSpec, params)
     t0 = time.perf_counter()
     log.info(
         "gain set %s %s, chunk %s: %d combinations, N = %d, %d x %d maps, %d threads",
@@ -29,18 +33,32 @@ def run_area_map_chunk(params: Mapping[str, Any], out, *, threads: int = 1) -> N
         spec.resolution,
         threads,
     )
-    results = compute_chunk(
-        spec.pair[0],
-        spec.pair[1],
-        spec.combos,
-        threads=threads,
-        modes=spec.modes,
-        resolution=spec.resolution,
-        window=spec.window,
-        constants=spec.constants,
-        health_modes_offset=spec.health_modes_offset,
-        design=spec.design if spec.design.enabled else None,
-    )
+    if model:
+        # another model than the paper's scalar path: the system path (no
+        # design yet; its entry point takes the DelaySystem where the scalar
+        # call takes the pair)
+        results = compute_chunk_model(
+            spec.model,
+            json.loads(spec.reflex),
+            spec.combos,
+            modes=spec.modes,
+            resolution=spec.resolution,
+            window=spec.window,
+            health_modes_offset=spec.health_modes_offset,
+        )
+    else:
+        results = compute_chunk(
+            spec.pair[0],
+            spec.pair[1],
+            spec.combos,
+            threads=threads,
+            modes=spec.modes,
+            resolution=spec.resolution,
+            window=spec.window,
+            constants=spec.constants,
+            health_modes_offset=spec.health_modes_offset,
+            design=spec.design if spec.design.enabled else None,
+        )
     for r in results:
         log.info(
             "tau_b=%.5f tau_e=%.5f area=%.6g (grid %.6g) residual=%.1e "
@@ -77,6 +95,8 @@ def run_area_map_chunk(params: Mapping[str, Any], out, *, threads: int = 1) -> N
         window=spec.window,
         config=provenance(spec),
     )
+    if model:
+        attrs.update(model_attrs(spec.model, json.loads(spec.reflex)))
     write_chunk(out, *chunk_fields(results), attrs)
     if spec.design.enabled and results:
         seconds = sum(r.design_seconds for r in results)

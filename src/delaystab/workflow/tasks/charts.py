@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import time
 from collections.abc import Mapping
 from typing import Any
@@ -11,6 +12,8 @@ import xarray as xr
 from ...model.models import reflex_model
 from ...store.atomic import write_csv, write_netcdf
 from ...study.charts import exoskeleton_panel, pendulum_chart, reflex_chart
+from ...study.model_chart import model_panel
+from ...study.models import combination_system, model_attrs
 from ...study.tables import (
     CONVERGENCE_HEADER,
     TABLE1_HEADER,
@@ -19,6 +22,7 @@ from ...study.tables import (
 )
 from ..specs import (
     ConvergenceSpec,
+    ModelPanelChartSpec,
     PanelChartSpec,
     PendulumChartSpec,
     ReflexChartSpec,
@@ -32,7 +36,7 @@ __all__ = ["chart_dataset", "run_chart", "run_convergence", "run_table1"]
 def chart_dataset(params: Mapping[str, Any]) -> xr.Dataset:
     """Margin map and closed-form boundary of one chart of Figs. 2-5."""
     kind = {"fig2": PendulumChartSpec, "fig3b": ReflexChartSpec}.get(
-        params["name"], PanelChartSpec
+        params["name"], ModelPanelChartSpec if "model" in params else PanelChartSpec
     )
     spec = from_params(kind, params)
     common = {
@@ -48,6 +52,18 @@ def chart_dataset(params: Mapping[str, Any]) -> xr.Dataset:
             spec.window,
             dict(spec.points),
             constants=spec.constants,
+            **common,
+        )
+    if isinstance(spec, ModelPanelChartSpec):
+        reflex = json.loads(spec.reflex)
+        system = combination_system(spec.model, reflex, spec.tau_b, spec.tau_e)
+        return model_panel(
+            spec.name,
+            spec.gains,
+            system,
+            spec.tau_b,
+            spec.tau_e,
+            description=model_attrs(spec.model, reflex),
             **common,
         )
     return exoskeleton_panel(

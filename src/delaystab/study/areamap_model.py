@@ -1,0 +1,134 @@
+"""The Fig. 7 study on any linear model: one combination on a DelaySystem.
+
+The same products as :func:`delaystab.study.areamap.compute_combination` (the
+paper's scalar path), for a :class:`~delaystab.model.system.DelaySystem` with a
+PD gain plane :math:`(K_{pe}, K_{de})` (:func:`~delaystab.study.models.
+combination_system`):
+
+* the exact stable set in the plane (:func:`delaystab.geometry.regions.
+  stable_region` on the system; faces counted on :math:`\\det\\Delta`), its area
+  and curves;
+* the margin map over the same padded window and resolution, by certified
+  tracking (:func:`delaystab.spectrum.planemap.margin_map`), and its grid area;
+* health: the largest *relative* residual of the map's roots
+  (:func:`~delaystab.spectrum.system.relative_residual`: the units of
+  :math:`|\\det\\Delta|` depend on the model), the agreement of the collocation
+  with N and N + ``health_modes_offset`` nodes at a 5 × 5 sub-grid
+  (:func:`~delaystab.spectrum.system.rightmost_system`), the points whose
+  rightmost collocation eigenvalue was spurious, and the points the map's
+  certificate did not verify.
+
+The result is a :class:`~delaystab.study.areamap.ComboResult`, written in the
+chunk layout of the scalar path.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import numpy as np
+from threadpoolctl import threadpool_limits
+
+from ..geometry.axes import GainAxes, exoskeleton_scale
+from ..geometry.grid_area import grid_area
+from ..geometry.outline import boundary_polyline, padded_window, region_outline
+from ..geometry.regions import stable_region
+from ..model.system import DelaySystem
+from ..spectrum.planemap import margin_map
+from ..spectrum.system import rightmost_system
+from .areamap import ComboResult
+from .models import ModelSpec, combination_system
+
+__all__ = ["compute_chunk_model", "compute_combination_system", "plane_axes"]
+
+
+def plane_axes() -> GainAxes:
+    """The plane gains of every model as (K_pe, K_de), unscaled (the plane
+    vectors of the built-in models carry the units)."""
+    base = exoskeleton_scale()
+    return GainAxes((1.0, 1.0), names=base.names, units=base.units)
+
+
+def compute_combination_system(
+    system: DelaySystem,
+    tau_b: float,
+    tau_e: float,
+    *,
+    modes: int,
+    resolution: int,
+    window: str,
+    health_modes_offset: int,
+) -> ComboResult:
+    """Exact region, margin map and health of one combination of a model.
+
+    Parameters
+    ----------
+    system : DelaySystem
+        One system with a PD gain plane (its gains are ignored).
+    tau_b, tau_e : float
+        The combination's delays (s), recorded in the result.
+    modes : int
+        Collocation intervals N of the reference roots.
+    resolution : int
+        Margin-map points per gain axis.
+    window : {"first-quadrant", "plane"}
+        Where the stable set is taken.
+    health_modes_offset : int
+        The health check compares N with N + this.
+
+    Returns
+    -------
+    ComboResult
+        Without a design (``design`` None).
+    """
+    region = stable_region(system, None, window=window, axes=plane_axes())
+    x0, x1, y0, y1 = padded_window(region.bbox, nonnegative=window == "first-quadrant")
+    kpe, kde = np.linspace(x0, x1, resolution), np.linspace(y0, y1, resolution)
+    fast = margin_map(system, kpe, kde, modes)
+    res = fast.result
+    alpha = res.spectral_abscissa
+    idx = np.linspace(0, resolution - 1, 5).round().astype(int)
+    P, D = np.meshgrid(kpe[idx], kde[idx], indexing="ij")
+    sample = system.with_gains(P, D)
+    lo = rightmost_system(sample, modes)
+    hi = rightmost_system(sample, modes + health_modes_offset)
+    both = ~lo.flagged & ~hi.flagged
+    dis = np.abs(lo.spectral_abscissa - hi.spectral_abscissa)[both]
+    rel = fast.relative_residual[np.isfinite(fast.relative_residual)]
+    return ComboResult(
+        tau_b=float(tau_b),
+        tau_e=float(tau_e),
+        area=float(region.area),
+        area_error=float(region.error_estimate),
+        area_grid=float(grid_area(kpe, kde, alpha)),
+        empty=bool(region.empty),
+        Kpe=kpe,
+        Kde=kde,
+        spectral_abscissa=alpha,
+        frequency=res.frequency,
+        max_residual=float(rel.max()) if rel.size else 0.0,
+        mode_disagreement=float(dis.max()) if dis.size else 0.0,
+        flagged_points=int(res.flagged.sum()),
+        unverified_points=int(np.count_nonzero(~fast.verified)),
+        boundary=boundary_polyline(region),
+        outline=region_outline(region, oriented=True),
+    )
+
+
+def compute_chunk_model(
+    model: ModelSpec,
+    reflex: Mapping[str, Any],
+    combos: Sequence[tuple[float, float]],
+    **kwargs: Any,
+) -> list[ComboResult]:
+    """:func:`compute_combination_system` for every (τ_b, τ_e) of a chunk, each
+    system built by :func:`~delaystab.study.models.combination_system` (BLAS on
+    one thread, as the scalar path)."""
+    with threadpool_limits(limits=1):
+        return [
+            compute_combination_system(
+                combination_system(model, reflex, tb, te), tb, te, **kwargs
+            )
+            for tb, te in combos
+        ]
