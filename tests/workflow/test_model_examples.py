@@ -1,0 +1,70 @@
+"""The example studies of config/examples, run for real on tiny grids.
+
+Each runs ``snakemake -j2 --configfile config/examples/X.yaml`` with a tiny
+override (tests/workflow/tiny-X.yaml) in a throw-away copy of the repository; the
+areas are checked against the exact region of the model built directly, and every
+result file names the model.
+"""
+
+from __future__ import annotations
+
+import json
+
+import h5py
+import pytest
+import xarray as xr
+
+from delaystab.geometry.regions import stable_region
+from delaystab.model.bodies import build_model
+from delaystab.study.areamap_model import plane_axes
+
+from .conftest import ROOT, copy_workflow, planned_rules, snakemake
+
+pytestmark = pytest.mark.slow
+
+COUPLED = {
+    "K_P": [[834.4, 154.3], [160.0, 137.8]],
+    "K_D": [[140.0, 31.0], [42.0, 26.0]],
+}
+#: example -> (gain set, model parameters of that set) checked exactly
+CHECKED = {
+    "activation": ("P1", {"tau_a": 0.04, "Kpb": 1.8, "Kdb": 1.0}),
+    "double-pendulum": ("coupled", {**COUPLED, "body_mass": 60, "height": 1.75}),
+}
+
+
+@pytest.mark.parametrize("name", sorted(CHECKED))
+def test_an_example_study_runs_and_records_its_model(tmp_path, name):
+    wd = copy_workflow(tmp_path / "repo")
+    args = ["--configfile", f"config/examples/{name}.yaml",
+            f"tests/workflow/tiny-{name}.yaml"]  # fmt: skip
+    dry = snakemake(wd, "-n", *args)
+    rules = planned_rules(dry.stdout)
+    assert set(rules) == {
+        "area_map_chunk", "chart", "aggregate_areas", "figure_4", "figure_5",
+        "figure_6", "figure_7", "all",
+    }  # fmt: skip
+    assert "not planned on this model" in dry.stdout
+    snakemake(wd, "-j2", *args)
+    results = wd / "results"
+    gains, params = CHECKED[name]
+    tb, te = (0.2, 0.1) if name == "activation" else (0.14, 0.05)
+    system = build_model(name, {**params, "tau_b": tb}, tau_e=te)
+    exact = stable_region(system, None, window="first-quadrant", axes=plane_axes())
+    with xr.open_dataset(results / "areas.nc", engine="h5netcdf") as ds:
+        assert ds.attrs["model"] == name
+        area = float(ds.area.sel(gains=gains, tau_b=tb, tau_e=te))
+        assert int(ds.health.sel(gains=gains, tau_b=tb, tau_e=te)) == 0
+    assert area == pytest.approx(exact.area, rel=1e-6)
+    chunk = results / "area_map" / gains / "chunk_0000.h5"
+    with h5py.File(chunk) as h5:
+        assert h5.attrs["model"] == name
+        assert json.loads(h5.attrs["config_json"])["model"]["name"] == name
+    for chart in ("fig4a", "fig5a"):
+        with xr.open_dataset(results / "charts" / f"{chart}.nc") as ds:
+            assert ds.attrs["model"] == name
+    for fig in ("fig4", "fig5", "fig6", "fig7"):
+        assert (results / "figures" / f"{fig}.png").stat().st_size > 0
+    assert not (results / "tau_e_max").exists()
+    assert not (results / "design.nc").exists()
+    assert (ROOT / "config" / "examples" / f"{name}.yaml").exists()
