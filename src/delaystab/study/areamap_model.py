@@ -30,7 +30,6 @@ from typing import Any
 import numpy as np
 from threadpoolctl import threadpool_limits
 
-from ..geometry.axes import GainAxes, exoskeleton_scale
 from ..geometry.grid_area import grid_area
 from ..geometry.outline import boundary_polyline, padded_window, region_outline
 from ..geometry.regions import stable_region
@@ -38,16 +37,9 @@ from ..model.system import DelaySystem
 from ..spectrum.planemap import margin_map
 from ..spectrum.system import rightmost_system
 from .areamap import ComboResult
-from .models import ModelSpec, combination_system
+from .models import ModelSpec, combination_system, plane_axes
 
 __all__ = ["compute_chunk_model", "compute_combination_system", "plane_axes"]
-
-
-def plane_axes() -> GainAxes:
-    """The plane gains of every model as (K_pe, K_de), unscaled (the plane
-    vectors of the built-in models carry the units)."""
-    base = exoskeleton_scale()
-    return GainAxes((1.0, 1.0), names=base.names, units=base.units)
 
 
 def compute_combination_system(

@@ -22,8 +22,8 @@ from ..spectrum.system import DEFAULT_NODES, relative_residual, rightmost_system
 from ..store.netcdf import Fields
 from ..store.provenance import provenance_attrs
 from ..store.registry import attrs, axis_attrs
-from .areamap_model import plane_axes
 from .chart_fields import gain_coords, root_variables
+from .models import plane_axes
 
 __all__ = ["CHART_METHODS", "model_chart_fields", "model_panel"]
 

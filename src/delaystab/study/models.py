@@ -28,18 +28,15 @@ Gain sets by model:
 from __future__ import annotations
 
 import hashlib
-import json
-import math
 from collections.abc import Mapping
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
+from ..geometry.axes import GainAxes, exoskeleton_scale
 from ..model.bodies import build_model
 from ..model.modelfile import read_model_file
 from ..model.system import DelaySystem
+from .modelspec import FILE_MODEL, ModelSpec, model_attrs, reflex_pair
 
 __all__ = [
     "FILE_MODEL",
@@ -47,53 +44,21 @@ __all__ = [
     "combination_system",
     "file_sha256",
     "model_attrs",
+    "plane_axes",
     "reflex_pair",
 ]
 
-#: ``ModelSpec.name`` of a model read from a file.
-FILE_MODEL = "file"
 
-
-@dataclass(frozen=True)
-class ModelSpec:
-    """The model of a study, as plain data (a job spec field).
-
-    Attributes
-    ----------
-    name : str
-        ``paper``, ``activation``, ``double-pendulum`` or ``file``.
-    parameters : str
-        The named parameters given (JSON, keys sorted); ``"{}"`` for a file.
-    file : str
-        The model file's path as given (relative to the working directory);
-        ``""`` for a built-in model.
-    file_sha256 : str
-        SHA-256 of the file's bytes when the run was planned (``""`` without a
-        file); a job refuses a file that changed since.
-    """
-
-    name: str
-    parameters: str = "{}"
-    file: str = ""
-    file_sha256: str = ""
-
-    @property
-    def params(self) -> dict[str, Any]:
-        """The named parameters as a dict."""
-        return json.loads(self.parameters)
+def plane_axes() -> GainAxes:
+    """The plane gains of every model as (K_pe, K_de), unscaled (the plane
+    vectors of the built-in models carry the units)."""
+    base = exoskeleton_scale()
+    return GainAxes((1.0, 1.0), names=base.names, units=base.units)
 
 
 def file_sha256(path: str | Path) -> str:
     """SHA-256 of a file's bytes."""
     return hashlib.sha256(Path(path).read_bytes()).hexdigest()
-
-
-def reflex_pair(reflex: Mapping[str, Any]) -> tuple[float, float]:
-    """(K̄pb, K̄db) of a gain set, NaN for a gain set without them (the double
-    pendulum's matrices, a model file's own terms)."""
-    if "Kpb" in reflex:
-        return float(reflex["Kpb"]), float(reflex["Kdb"])
-    return math.nan, math.nan
 
 
 def _file_system(model: ModelSpec, tau_b: float) -> DelaySystem:
@@ -151,21 +116,3 @@ def combination_system(
         return _file_system(model, tau_b).with_plane_tau(float(tau_e))
     params = {**model.params, **dict(reflex), "tau_b": float(tau_b)}
     return build_model(model.name, params, tau_e=float(tau_e))
-
-
-def model_attrs(model: ModelSpec, reflex: Mapping[str, Any] | None = None) -> dict:
-    """Provenance attributes naming the model (and the gain set, if given):
-    ``model``, ``model_parameters`` (JSON), ``model_file`` and
-    ``model_file_sha256`` (files only), ``reflex_gains`` (JSON)."""
-    out: dict[str, Any] = {"model": model.name}
-    if model.name == FILE_MODEL:
-        out["model_file"] = model.file
-        out["model_file_sha256"] = model.file_sha256
-    else:
-        out["model_parameters"] = model.parameters
-    if reflex is not None:
-        out["reflex_gains"] = json.dumps(
-            {k: np.asarray(v).tolist() for k, v in dict(reflex).items()},
-            sort_keys=True,
-        )
-    return out

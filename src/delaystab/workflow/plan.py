@@ -19,7 +19,7 @@ from ..model.models import BodyConstants
 from ..model.paper import REFLEX_POINTS
 from ..store import layout
 from ..study.health import HealthTolerances
-from ..study.models import ModelSpec, reflex_pair
+from ..study.modelspec import ModelSpec, reflex_pair
 from ..study.settings import DesignSettings
 from .config import (
     axis_values,

@@ -18,7 +18,7 @@ from typing import Any, TypeVar
 
 from ..model.models import BodyConstants
 from ..study.health import HealthTolerances
-from ..study.models import ModelSpec
+from ..study.modelspec import ModelSpec
 from ..study.settings import DesignSettings
 
 __all__ = [
