@@ -15,8 +15,8 @@
 # with the default run's to see how the lag shrinks the stabilizing set.
 #
 # This file is merged into config/config.yaml key by key: it only holds what it
-# changes. About 5 CPU minutes (the exact regions of a 3-state model cost a few
-# seconds each).
+# changes. About 10 CPU minutes, 5 minutes on two free cores (the exact regions
+# of a 3-state model cost a few CPU seconds each).
 model:
   name: activation
   parameters: {tau_a: 0.04}   # s: muscle activation time constant
