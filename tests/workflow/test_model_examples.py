@@ -11,6 +11,7 @@ from __future__ import annotations
 import json
 
 import h5py
+import numpy as np
 import pytest
 import xarray as xr
 
@@ -41,8 +42,9 @@ def test_an_example_study_runs_and_records_its_model(tmp_path, name):
     dry = snakemake(wd, "-n", *args)
     rules = planned_rules(dry.stdout)
     assert set(rules) == {
-        "area_map_chunk", "chart", "aggregate_areas", "figure_4", "figure_5",
-        "figure_6", "figure_7", "all",
+        "area_map_chunk", "chart", "aggregate_areas", "aggregate_design",
+        "figure_4", "figure_5", "figure_6", "figure_7", "figure_design",
+        "figure_design_margin", "all",
     }  # fmt: skip
     assert "not planned on this model" in dry.stdout
     snakemake(wd, "-j2", *args)
@@ -66,5 +68,14 @@ def test_an_example_study_runs_and_records_its_model(tmp_path, name):
     for fig in ("fig4", "fig5", "fig6", "fig7"):
         assert (results / "figures" / f"{fig}.png").stat().st_size > 0
     assert not (results / "tau_e_max").exists()
-    assert not (results / "design.nc").exists()
+    with xr.open_dataset(results / "design.nc", engine="h5netcdf") as ds:
+        assert ds.attrs["model"] == name
+        d = ds.sel(gains=gains, tau_b=tb, tau_e=te)
+        alpha, verified = float(d.alpha_opt), int(d.verified)
+    with h5py.File(chunk) as h5:
+        i = list(h5["tau_b"][()]).index(tb) if "tau_b" in h5 else 0
+        best = float(np.nanmin(h5["spectral_abscissa"][i]))
+    # the optimum is verified and no slower than the best point of its map
+    assert verified == 1
+    assert alpha <= best + 1e-9
     assert (ROOT / "config" / "examples" / f"{name}.yaml").exists()

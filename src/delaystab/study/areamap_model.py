@@ -16,7 +16,11 @@ combination_system`):
   with N and N + ``health_modes_offset`` nodes at a 5 × 5 sub-grid
   (:func:`~delaystab.spectrum.system.rightmost_system`), the points whose
   rightmost collocation eigenvalue was spurious, and the points the map's
-  certificate did not verify.
+  certificate did not verify;
+
+* with the design on, the gains of fastest decay started from the verified map
+  and their margins (:func:`~delaystab.study.design_point.
+  combination_design_system`).
 
 The result is a :class:`~delaystab.study.areamap.ComboResult`, written in the
 chunk layout of the scalar path.
@@ -24,7 +28,9 @@ chunk layout of the scalar path.
 
 from __future__ import annotations
 
+import time
 from collections.abc import Mapping, Sequence
+from concurrent.futures import ThreadPoolExecutor
 from typing import Any
 
 import numpy as np
@@ -37,6 +43,7 @@ from ..model.system import DelaySystem
 from ..spectrum.planemap import margin_map
 from ..spectrum.system import rightmost_system
 from .areamap import ComboResult
+from .design_point import DesignSettings, combination_design_system
 from .models import ModelSpec, combination_system, plane_axes
 
 __all__ = ["compute_chunk_model", "compute_combination_system", "plane_axes"]
@@ -51,6 +58,7 @@ def compute_combination_system(
     resolution: int,
     window: str,
     health_modes_offset: int,
+    design: DesignSettings | None = None,
 ) -> ComboResult:
     """Exact region, margin map and health of one combination of a model.
 
@@ -68,11 +76,14 @@ def compute_combination_system(
         Where the stable set is taken.
     health_modes_offset : int
         The health check compares N with N + this.
+    design : DesignSettings, optional
+        Enabled settings: also the optimum and its margins, started from the
+        map's verified points (the plane delay is τ_e, the one non-plane delay
+        τ_b).
 
     Returns
     -------
     ComboResult
-        Without a design (``design`` None).
     """
     region = stable_region(system, None, window=window, axes=plane_axes())
     x0, x1, y0, y1 = padded_window(region.bbox, nonnegative=window == "first-quadrant")
@@ -88,6 +99,16 @@ def compute_combination_system(
     both = ~lo.flagged & ~hi.flagged
     dis = np.abs(lo.spectral_abscissa - hi.spectral_abscissa)[both]
     rel = fast.relative_residual[np.isfinite(fast.relative_residual)]
+    optimum, design_seconds = None, 0.0
+    if design is not None and design.enabled:
+        start = time.process_time()
+        optimum = combination_design_system(
+            system,
+            (kpe, kde, np.where(fast.verified, alpha, np.inf)),
+            settings=design,
+            nodes=modes,
+        )
+        design_seconds = time.process_time() - start
     return ComboResult(
         tau_b=float(tau_b),
         tau_e=float(tau_e),
@@ -105,6 +126,8 @@ def compute_combination_system(
         unverified_points=int(np.count_nonzero(~fast.verified)),
         boundary=boundary_polyline(region),
         outline=region_outline(region, oriented=True),
+        design=optimum,
+        design_seconds=design_seconds,
     )
 
 
@@ -112,15 +135,22 @@ def compute_chunk_model(
     model: ModelSpec,
     reflex: Mapping[str, Any],
     combos: Sequence[tuple[float, float]],
+    *,
+    threads: int = 1,
     **kwargs: Any,
 ) -> list[ComboResult]:
     """:func:`compute_combination_system` for every (τ_b, τ_e) of a chunk, each
-    system built by :func:`~delaystab.study.models.combination_system` (BLAS on
-    one thread, as the scalar path)."""
+    system built by :func:`~delaystab.study.models.combination_system`;
+    ``threads`` worker threads share the combinations and BLAS runs on one
+    thread, as on the scalar path (the numbers do not depend on ``threads``)."""
+
+    def one(tb_te: tuple[float, float]) -> ComboResult:
+        tb, te = tb_te
+        system = combination_system(model, reflex, tb, te)
+        return compute_combination_system(system, tb, te, **kwargs)
+
     with threadpool_limits(limits=1):
-        return [
-            compute_combination_system(
-                combination_system(model, reflex, tb, te), tb, te, **kwargs
-            )
-            for tb, te in combos
-        ]
+        if threads <= 1 or len(combos) <= 1:
+            return [one(tt) for tt in combos]
+        with ThreadPoolExecutor(max_workers=min(threads, len(combos))) as pool:
+            return list(pool.map(one, combos))

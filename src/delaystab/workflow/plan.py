@@ -37,6 +37,7 @@ from .specs import (
     FigureSpec,
     ModelAggregateSpec,
     ModelChunkSpec,
+    ModelDesignAggregateSpec,
     ModelPanelChartSpec,
     PanelChartSpec,
     PendulumChartSpec,
@@ -121,7 +122,7 @@ PRODUCTS = (
 )
 
 #: What a study on another model than the paper's scalar path plans.
-MODEL_PRODUCTS = frozenset({"area_map", "panels"})
+MODEL_PRODUCTS = frozenset({"area_map", "panels", "design"})
 
 #: The product each figure draws.
 FIGURE_PRODUCTS = {
@@ -201,7 +202,7 @@ class Plan(NonlinearSpecs):
         product, less those switched off (``design.enabled``,
         ``nonlinear.enabled``, ``sway_stats.enabled``); another model has
         :data:`MODEL_PRODUCTS` (the nonlinear model is the paper's body only;
-        τ_e*, the design, the sway statistics and the Fig. 3(b) chart are not
+        τ_e*, the sway statistics and the Fig. 3(b) chart are not
         planned on models in this version).
         """
         out = set(PRODUCTS) if self.scalar else set(MODEL_PRODUCTS)
@@ -392,7 +393,11 @@ class Plan(NonlinearSpecs):
         )
 
     def design_aggregate_spec(self) -> DesignAggregateSpec:
-        return DesignAggregateSpec(
+        kind, extra = DesignAggregateSpec, {}
+        if not self.scalar:
+            kind, extra = ModelDesignAggregateSpec, {"model": self.model}
+        return kind(
+            **extra,
             gains=tuple((g, self.pair(g)) for g in self.gains),
             tau_b=tuple(float(t) for t in self.tau_b),
             tau_e=tuple(float(t) for t in self.tau_e),

@@ -260,7 +260,7 @@ class FigureSpec:
 @dataclass(frozen=True)
 class ModelChunkSpec(AreaMapChunkSpec):
     """One area-map job on a model; ``pair`` is NaN for gain sets without
-    (K̄pb, K̄db), ``design`` all zero (not planned on models yet)."""
+    (K̄pb, K̄db)."""
 
     model: ModelSpec
     reflex: str
@@ -269,6 +269,13 @@ class ModelChunkSpec(AreaMapChunkSpec):
 @dataclass(frozen=True)
 class ModelAggregateSpec(AggregateSpec):
     """The aggregate of a model study."""
+
+    model: ModelSpec
+
+
+@dataclass(frozen=True)
+class ModelDesignAggregateSpec(DesignAggregateSpec):
+    """The design aggregate of a model study."""
 
     model: ModelSpec
 

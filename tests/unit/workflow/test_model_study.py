@@ -35,6 +35,7 @@ from delaystab.workflow.specs import (
     AreaMapChunkSpec,
     ModelAggregateSpec,
     ModelChunkSpec,
+    ModelDesignAggregateSpec,
     ModelPanelChartSpec,
     PanelChartSpec,
     to_params,
@@ -164,20 +165,23 @@ def test_the_paper_model_with_an_exoskeleton_inertia_runs_the_system_path():
 
 
 @pytest.mark.parametrize("name", ["activation", "double-pendulum"])
-def test_a_model_study_plans_the_area_map_and_the_panels_only(name):
+def test_a_model_study_plans_its_linear_products(name):
     plan = Plan(_config(EXAMPLES / f"{name}.yaml"))
-    assert plan.products() == MODEL_PRODUCTS == {"area_map", "panels"}
+    assert plan.products() == MODEL_PRODUCTS == {"area_map", "panels", "design"}
     assert plan.charts == list(plan.panels)
-    assert [f.name for f in plan.figures()] == ["fig4", "fig5", "fig6", "fig7"]
+    figures = [f.name for f in plan.figures()]
+    assert figures == ["fig4", "fig5", "fig6", "fig7", "design", "design_margin"]
     assert plan.tau_e_max_gains == [] and plan.sway_figures == []
     targets = plan.targets()
     n_chunks = len(plan.gains) * len(plan.chunks)
     assert sum("/area_map/" in t for t in targets) == n_chunks
-    for absent in ("tau_e_max", "design", "sway", "recovery", "table1", "fig2"):
+    assert sum(Path(t).name == "design.nc" for t in targets) == 1
+    for absent in ("tau_e_max", "sway", "recovery", "table1", "fig2"):
         assert not any(absent in Path(t).name or f"/{absent}/" in t for t in targets)
     spec = plan.chunk_spec(plan.gains[0], 0)
     assert isinstance(spec, ModelChunkSpec) and spec.model.name == name
-    assert not spec.design.enabled
+    assert spec.design.enabled
+    assert isinstance(plan.design_aggregate_spec(), ModelDesignAggregateSpec)
     assert isinstance(plan.aggregate_spec(), ModelAggregateSpec)
     assert isinstance(plan.chart_spec(plan.charts[0]), ModelPanelChartSpec)
     assert "not planned on this model" in plan.notes()[0]

@@ -24,6 +24,7 @@ from ..specs import (
     AggregateSpec,
     DesignAggregateSpec,
     ModelAggregateSpec,
+    ModelDesignAggregateSpec,
     from_params,
 )
 from .common import log, provenance
@@ -86,7 +87,10 @@ def run_aggregate_design(
     params: Mapping[str, Any], chunks: Mapping[str, Sequence[str]], out_nc, out_csv
 ) -> xr.Dataset:
     """Rule ``aggregate_design``: ``design.nc`` and ``tables/design.csv``."""
-    spec = from_params(DesignAggregateSpec, params)
+    spec = from_params(
+        ModelDesignAggregateSpec if "model" in params else DesignAggregateSpec,
+        params,
+    )
     ds = design_dataset(
         chunks,
         dict(spec.gains),
@@ -96,6 +100,8 @@ def run_aggregate_design(
         config=provenance(spec),
         modes=spec.modes,
     )
+    if isinstance(spec, ModelDesignAggregateSpec):
+        ds.attrs.update(model_attrs(spec.model))
     bad = int((ds.verified.values == 0).sum())
     log.info(
         "design: %d combinations, %d optimum(s) not verified at alpha + 1e-6",

@@ -34,17 +34,17 @@ def run_area_map_chunk(params: Mapping[str, Any], out, *, threads: int = 1) -> N
         threads,
     )
     if model:
-        # another model than the paper's scalar path: the system path (no
-        # design yet; its entry point takes the DelaySystem where the scalar
-        # call takes the pair)
+        # another model than the paper's scalar path: the system path
         results = compute_chunk_model(
             spec.model,
             json.loads(spec.reflex),
             spec.combos,
+            threads=threads,
             modes=spec.modes,
             resolution=spec.resolution,
             window=spec.window,
             health_modes_offset=spec.health_modes_offset,
+            design=spec.design if spec.design.enabled else None,
         )
     else:
         results = compute_chunk(
