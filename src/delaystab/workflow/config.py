@@ -578,8 +578,8 @@ def _pairs_only(config: Mapping[str, Any], model: ModelSpec) -> None:
 def check_model_study(config: Mapping[str, Any], model: ModelSpec) -> None:
     """A study on another model than the paper's scalar path: the paper's body
     constants, no nonlinear model (the paper's body only), every gain set named
-    by the area map and the Fig. 4/5 panels of the model's form, the axes, and
-    the work limits."""
+    by the area map, τ_e* and the Fig. 4/5 panels of the model's form, the axes,
+    and the work limits."""
     label = model.file if model.name == FILE_MODEL else model.name
     for key, val in config["constants"].items():
         _number(f"constants.{key}", val)
@@ -604,6 +604,10 @@ def check_model_study(config: Mapping[str, Any], model: ModelSpec) -> None:
         _check_form(f"area_map.gains[{i}]", name, config, model)
     axis_values("area_map.tau_b", a["tau_b"])
     axis_values("area_map.tau_e", a["tau_e"])
+    t = config["tau_e_max"]
+    for i, name in enumerate(t["gains"]):
+        _check_form(f"tau_e_max.gains[{i}]", name, config, model)
+    axis_values("tau_e_max.tau_b", t["tau_b"])
     c = config["charts"]
     for fig in ("fig4", "fig5"):
         for i, p in enumerate(c[fig]):

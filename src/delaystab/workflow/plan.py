@@ -38,6 +38,7 @@ from .specs import (
     ModelAggregateSpec,
     ModelChunkSpec,
     ModelPanelChartSpec,
+    ModelTauEMaxSpec,
     PanelChartSpec,
     PendulumChartSpec,
     ReflexChartSpec,
@@ -121,7 +122,7 @@ PRODUCTS = (
 )
 
 #: What a study on another model than the paper's scalar path plans.
-MODEL_PRODUCTS = frozenset({"area_map", "panels"})
+MODEL_PRODUCTS = frozenset({"area_map", "panels", "tau_e_max"})
 
 #: The product each figure draws.
 FIGURE_PRODUCTS = {
@@ -201,7 +202,7 @@ class Plan(NonlinearSpecs):
         product, less those switched off (``design.enabled``,
         ``nonlinear.enabled``, ``sway_stats.enabled``); another model has
         :data:`MODEL_PRODUCTS` (the nonlinear model is the paper's body only;
-        τ_e*, the design, the sway statistics and the Fig. 3(b) chart are not
+        the design, the sway statistics and the Fig. 3(b) chart are not
         planned on models in this version).
         """
         out = set(PRODUCTS) if self.scalar else set(MODEL_PRODUCTS)
@@ -458,7 +459,12 @@ class Plan(NonlinearSpecs):
 
     def tau_e_max_spec(self, gains: str) -> TauEMaxSpec:
         t = self.config["tau_e_max"]
-        return TauEMaxSpec(
+        kind, extra = TauEMaxSpec, {}
+        if not self.scalar:
+            kind = ModelTauEMaxSpec
+            extra = {"model": self.model, "reflex": self.reflex(gains)}
+        return kind(
+            **extra,
             gains=gains,
             pair=self.pair(gains),
             tau_b=tuple(float(x) for x in axis_values("tau_e_max.tau_b", t["tau_b"])),

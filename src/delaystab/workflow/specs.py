@@ -30,6 +30,7 @@ __all__ = [
     "ModelAggregateSpec",
     "ModelChunkSpec",
     "ModelPanelChartSpec",
+    "ModelTauEMaxSpec",
     "NonlinearSettings",
     "PanelChartSpec",
     "PendulumChartSpec",
@@ -276,6 +277,15 @@ class ModelAggregateSpec(AggregateSpec):
 @dataclass(frozen=True)
 class ModelPanelChartSpec(PanelChartSpec):
     """A Fig. 4/5-type panel of a model study."""
+
+    model: ModelSpec
+    reflex: str
+
+
+@dataclass(frozen=True)
+class ModelTauEMaxSpec(TauEMaxSpec):
+    """τ_e* against τ_b for one gain set of a model study; ``pair`` is NaN for
+    gain sets without (K̄pb, K̄db), ``constants`` the paper's (unused)."""
 
     model: ModelSpec
     reflex: str

@@ -3,8 +3,10 @@ model, and the jobs' systems against independent references."""
 
 from __future__ import annotations
 
+import csv
 import dataclasses
 import json
+import re
 from pathlib import Path
 
 import h5py
@@ -15,6 +17,7 @@ import yaml
 from snakemake.utils import update_config
 
 from delaystab.geometry.regions import exoskeleton_region, stable_region
+from delaystab.geometry.tau_e_max import plane_tau_max, tau_e_max
 from delaystab.model.bodies import (
     MODELS,
     build_model,
@@ -36,10 +39,20 @@ from delaystab.workflow.specs import (
     ModelAggregateSpec,
     ModelChunkSpec,
     ModelPanelChartSpec,
+    ModelTauEMaxSpec,
     PanelChartSpec,
+    TauEMaxSpec,
+    from_params,
     to_params,
 )
-from delaystab.workflow.tasks import run_aggregate, run_area_map_chunk, run_chart
+from delaystab.workflow.tasks import (
+    run_aggregate,
+    run_area_map_chunk,
+    run_chart,
+    run_figure,
+    run_table_tau_e_max,
+    run_tau_e_max,
+)
 
 from ...workflow.conftest import ROOT
 
@@ -67,6 +80,7 @@ def _file_overlay(path: Path) -> str:
     return (
         f"model: {{file: {path}}}\nnonlinear: {{enabled: false}}\n"
         f"area_map: {{gains: [{stem}]}}\n"
+        f"tau_e_max: {{gains: [{stem}]}}\n"
         f"charts:\n  fig4: [{{gains: {stem}, tau_b: 0.2, tau_e: 0.1}}]\n"
         f"  fig5: [{{gains: {stem}, tau_b: 0.2, tau_e: 0.067}}]\n"
     )
@@ -93,6 +107,15 @@ def test_a_model_file_study_is_valid_and_names_its_one_gain_set(tmp_path):
     bad = _file_overlay(EQ27).replace("gains: [eq27]", "gains: [P0]")
     with pytest.raises(ConfigError, match=r"^config key 'area_map.gains\[0\]'.*eq27"):
         _config(bad)
+    assert plan.tau_e_max_gains == ["eq27"]
+    bad = _file_overlay(EQ27).replace("tau_e_max: {gains: [eq27]}", "")
+    with pytest.raises(ConfigError, match=r"^config key 'tau_e_max.gains\[0\]'.*eq27"):
+        _config(bad)
+
+
+def test_tau_e_max_gain_sets_of_the_wrong_form_are_refused():
+    with pytest.raises(ConfigError, match=r"^config key 'tau_e_max.gains\[0\]'.*K_P"):
+        _config(EXAMPLES / "double-pendulum.yaml", "tau_e_max: {gains: [P0]}")
 
 
 def _write_file(tmp_path: Path, name: str, data: dict) -> Path:
@@ -151,6 +174,7 @@ def test_the_default_plan_is_the_scalar_path_with_every_product():
     assert set(chunk) == {f.name for f in dataclasses.fields(AreaMapChunkSpec)}
     assert type(plan.aggregate_spec()) is AggregateSpec
     assert type(plan.chart_spec("fig4a")) is PanelChartSpec
+    assert type(plan.tau_e_max_spec("P2")) is TauEMaxSpec
     explicit = Plan(_config("model: {name: paper, parameters: {J_exo: 0, tau_d: 0}}"))
     assert explicit.targets() == plan.targets()
     assert to_params(explicit.chunk_spec("P1", 2)) == to_params(
@@ -164,16 +188,31 @@ def test_the_paper_model_with_an_exoskeleton_inertia_runs_the_system_path():
 
 
 @pytest.mark.parametrize("name", ["activation", "double-pendulum"])
-def test_a_model_study_plans_the_area_map_and_the_panels_only(name):
+def test_a_model_study_plans_the_area_map_the_panels_and_tau_e_max(name):
     plan = Plan(_config(EXAMPLES / f"{name}.yaml"))
-    assert plan.products() == MODEL_PRODUCTS == {"area_map", "panels"}
+    assert plan.products() == MODEL_PRODUCTS == {"area_map", "panels", "tau_e_max"}
     assert plan.charts == list(plan.panels)
-    assert [f.name for f in plan.figures()] == ["fig4", "fig5", "fig6", "fig7"]
-    assert plan.tau_e_max_gains == [] and plan.sway_figures == []
+    figures = [f.name for f in plan.figures()]
+    assert figures == ["fig4", "fig5", "fig6", "fig7", "tau_e_max"]
+    assert plan.sway_figures == []
+    given = yaml.safe_load((EXAMPLES / f"{name}.yaml").read_text())["tau_e_max"]
+    assert plan.tau_e_max_gains == given["gains"]
     targets = plan.targets()
     n_chunks = len(plan.gains) * len(plan.chunks)
     assert sum("/area_map/" in t for t in targets) == n_chunks
-    for absent in ("tau_e_max", "design", "sway", "recovery", "table1", "fig2"):
+    assert sorted(t for t in targets if "/tau_e_max/" in t) == sorted(
+        f"results/tau_e_max/{g}.nc" for g in given["gains"]
+    )
+    assert "results/tables/tau_e_max.csv" in targets
+    constraint = plan.wildcard_constraints()["gains"]
+    assert all(re.fullmatch(constraint, g) for g in given["gains"])
+    for g in given["gains"]:
+        te = plan.tau_e_max_spec(g)
+        assert isinstance(te, ModelTauEMaxSpec) and te.model == plan.model
+        assert json.loads(te.reflex) == plan.gain_sets[g]
+        assert te.scan_points == given["scan_points"]
+        assert from_params(ModelTauEMaxSpec, to_params(te)) == te
+    for absent in ("design", "sway", "recovery", "table1", "fig2"):
         assert not any(absent in Path(t).name or f"/{absent}/" in t for t in targets)
     spec = plan.chunk_spec(plan.gains[0], 0)
     assert isinstance(spec, ModelChunkSpec) and spec.model.name == name
@@ -346,3 +385,81 @@ def exact_area(reflex, tb, te) -> float:
         tau_e=te,
     )  # fmt: skip
     return stable_region(system, None, window="first-quadrant", axes=plane_axes()).area
+
+
+# ------------------------------------------------------------- tau_e* jobs
+def test_model_tau_e_max_job_is_the_direct_walk_in_the_scalar_layout(tmp_path):
+    """The job on the double pendulum against plane_tau_max on the system built
+    directly; the file, table and figure in the scalar layout, NaN pair."""
+    tiny = "tau_e_max: {gains: [coupled], tau_b: [0.16], scan_points: 20}\n"
+    plan = Plan(_config(EXAMPLES / "double-pendulum.yaml", tiny))
+    out = tmp_path / "coupled.nc"
+    run_tau_e_max(to_params(plan.tau_e_max_spec("coupled")), str(out))
+    system = build_model(
+        "double-pendulum",
+        {**COUPLED, "tau_b": 0.16, "body_mass": 60, "height": 1.75},
+        tau_e=0.5,
+    )
+    ref = plane_tau_max(system, scan_points=20)
+    with xr.open_dataset(out, engine="h5netcdf") as ds:
+        assert ds.tau_b.values.tolist() == [0.16]
+        assert ref.tau_e_max is not None
+        assert float(ds.tau_e_max[0]) == ref.tau_e_max
+        assert int(ds.unbounded[0]) == 0
+        assert int(ds.certified[0]) == int(ref.certified) == 1
+        assert (float(ds.witness_Kpe[0]), float(ds.witness_Kde[0])) == ref.witness
+        assert str(ds.intervals.values[0]) == ";".join(
+            f"{a:.6f}-{b:.6f}" for a, b in ref.intervals
+        )
+        for v in ("tau_e_max", "certified", "witness_Kpe", "intervals"):
+            assert ds[v].attrs["long_name"]
+        assert ds.tau_e_max.attrs["units"] == "s"
+        assert ds.attrs["model"] == "double-pendulum"
+        assert json.loads(ds.attrs["reflex_gains"]) == COUPLED
+        assert json.loads(ds.attrs["config_json"])["model"]["name"] == "double-pendulum"
+        assert np.isnan(ds.attrs["Kpb_bar"]) and np.isnan(ds.attrs["Kdb_bar"])
+    table = tmp_path / "tau_e_max.csv"
+    run_table_tau_e_max([str(out)], str(table))
+    with open(table) as fh:
+        (row,) = list(csv.DictReader(fh))
+    assert row["gains"] == "coupled" and row["Kpb_bar"] == "nan"
+    assert float(row["tau_e_max_s"]) == ref.tau_e_max and row["certified"] == "1"
+    (job,) = [j for j in plan.figures() if j.name == "tau_e_max"]
+    png = tmp_path / "tau_e_max.png"
+    run_figure(to_params(job.spec), {"table": str(table)}, [str(png)])
+    assert png.read_bytes()[:4] == b"\x89PNG"
+
+
+def test_eq_27_tau_e_max_on_the_system_path_matches_the_scalar_walk(tmp_path):
+    """τ_e* of eq. 27 by the system walk (the model file eq27.yaml, P0; the
+    ``paper`` model with J_exo = 0 through a model spec, P2) against the scalar
+    witness walk: the same verdict, τ_e* within twice the bisection tolerance."""
+    tiny = "tau_e_max: {gains: [eq27], tau_b: [0.2], scan_points: 20}\n"
+    plan = Plan(_config(_file_overlay(EQ27), tiny))
+    spec = plan.tau_e_max_spec("eq27")
+    assert isinstance(spec, ModelTauEMaxSpec) and spec.model.name == "file"
+    run_tau_e_max(to_params(spec), str(tmp_path / "eq27.nc"))
+    paper = dataclasses.replace(
+        spec,
+        gains="P2",
+        pair=(3.5, 1.6),
+        model=ModelSpec("paper", json.dumps({"J_exo": 0, "tau_d": 0})),
+        reflex=json.dumps({"Kpb": 3.5, "Kdb": 1.6}),
+    )
+    run_tau_e_max(to_params(paper), str(tmp_path / "P2.nc"))
+    # P0 at τ_b = 0.2 s holds the body unassisted (τ_e* unbounded), P2 does not
+    for name, (kpb, kdb), bounded in (
+        ("eq27", (2.13, 0.69), False),
+        ("P2", (3.5, 1.6), True),
+    ):
+        ref = tau_e_max(kpb, kdb, 0.2, constants=C, scan_points=20)
+        assert (ref.tau_e_max is not None) == bounded
+        with xr.open_dataset(tmp_path / f"{name}.nc", engine="h5netcdf") as ds:
+            assert int(ds.unbounded[0]) == int(not bounded)
+            if bounded:
+                got = float(ds.tau_e_max[0])
+                assert got == pytest.approx(ref.tau_e_max, abs=2e-5)
+            else:
+                assert np.isnan(float(ds.tau_e_max[0]))
+            assert int(ds.certified[0]) == int(ref.certified) == 1
+            assert ds.attrs["model"] == ("file" if name == "eq27" else "paper")
