@@ -9,14 +9,17 @@
 # config/config.yaml) and every (tau_b, tau_e) of a 4 x 4 grid, the exact stable
 # set of exoskeleton gains (Kpe, Kde) >= 0, its area, a certified margin map and
 # the numerical health; then the Fig. 4/5 panels (the default panels of
-# config/config.yaml) on this model. Results: results/areas.nc,
+# config/config.yaml) on this model, and the largest tolerable exoskeleton delay
+# tau_e* of every gain set at four reflex delays. Results: results/areas.nc,
 # results/tables/areas.csv, results/tables/health.csv, results/charts/,
-# results/figures/ (fig4, fig5, fig6, fig7). Compare results/tables/areas.csv
-# with the default run's to see how the lag shrinks the stabilizing set.
+# results/tau_e_max/, results/tables/tau_e_max.csv, results/figures/ (fig4,
+# fig5, fig6, fig7, tau_e_max). Compare results/tables/areas.csv and
+# results/tables/tau_e_max.csv with the default run's to see what the lag does.
 #
 # This file is merged into config/config.yaml key by key: it only holds what it
 # changes. About 10 CPU minutes, 5 minutes on two free cores (the exact regions
-# of a 3-state model cost a few CPU seconds each).
+# of a 3-state model cost a few CPU seconds each; the tau_e* jobs about 30 CPU
+# seconds in all).
 model:
   name: activation
   parameters: {tau_a: 0.04}   # s: muscle activation time constant
@@ -28,9 +31,13 @@ area_map:
   chunk_size: 8               # combinations per job: 2 jobs per gain set
 charts:
   resolution: 101             # points per axis of every Fig. 4/5 panel
+tau_e_max:                    # largest tolerable exoskeleton delay tau_e* of the model
+  gains: [P0, P1, P2, P3]
+  tau_b: [0.1, 0.15, 0.2, 0.25]      # s
+  scan_points: 50             # tau_e scanned on 50 points of [1 ms, 1 s] (20 ms apart)
 # The nonlinear muscle model (eqs. 17-22) is the paper's body only: a study on
-# another model must switch it off. tau_e*, the design, the sway statistics,
-# Fig. 2, Fig. 3 and the paper's tables are not planned on this model (the run
-# prints a NOTE saying so).
+# another model must switch it off. The design, the sway statistics, Fig. 2,
+# Fig. 3 and the paper's tables are not planned on this model (the run prints a
+# NOTE saying so).
 nonlinear:
   enabled: false

@@ -17,9 +17,13 @@
 #
 # The area map asks for every (tau_b, tau_e): which ankle-exoskeleton gains
 # (Kpe, Kde) >= 0 make the body stable, and how large that set is (0: the
-# exoskeleton cannot rescue it). Results: results/areas.nc,
-# results/tables/areas.csv, results/figures/fig4, fig5 (the panels below), fig6,
-# fig7. About a minute on two cores.
+# exoskeleton cannot rescue it). tau_e* is, per gain set and tau_b, the largest
+# exoskeleton delay such that some (Kpe, Kde) >= 0 holds the body at every
+# delay up to it. Results:
+# results/areas.nc, results/tables/areas.csv, results/tau_e_max/,
+# results/tables/tau_e_max.csv, results/figures/fig4, fig5 (the panels below),
+# fig6, fig7, tau_e_max. About two minutes on two cores (the tau_e* jobs about
+# 50 CPU seconds).
 #
 # This file is merged into config/config.yaml key by key: it only holds what it
 # changes (reflex_gains P0-P3 of that file stay defined but are not used).
@@ -47,9 +51,13 @@ charts:
     - {gains: coupled, tau_b: 0.14, tau_e: 0.05}
     - {gains: coupled, tau_b: 0.14, tau_e: 0.1}
     - {gains: diagonal, tau_b: 0.08, tau_e: 0.05}
+tau_e_max:                    # largest tolerable ankle-exoskeleton delay tau_e*
+  gains: [coupled, diagonal]
+  tau_b: {start: 0.08, stop: 0.16, num: 5}   # s
+  scan_points: 50             # tau_e scanned on 50 points of [1 ms, 1 s] (20 ms apart)
 # The nonlinear muscle model (eqs. 17-22) is the paper's body only: a study on
-# another model must switch it off. tau_e*, the design, the sway statistics,
-# Fig. 2, Fig. 3 and the paper's tables are not planned on this model (the run
-# prints a NOTE saying so).
+# another model must switch it off. The design, the sway statistics, Fig. 2,
+# Fig. 3 and the paper's tables are not planned on this model (the run prints a
+# NOTE saying so).
 nonlinear:
   enabled: false
