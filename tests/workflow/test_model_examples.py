@@ -2,8 +2,9 @@
 
 Each runs ``snakemake -j2 --configfile config/examples/X.yaml`` with a tiny
 override (tests/workflow/tiny-X.yaml) in a throw-away copy of the repository; the
-areas are checked against the exact region of the model built directly, and every
-result file names the model.
+areas are checked against the exact region of the model built directly, τ_e*
+against the plane-delay walk on that system, and every result file names the
+model.
 """
 
 from __future__ import annotations
@@ -15,6 +16,7 @@ import pytest
 import xarray as xr
 
 from delaystab.geometry.regions import stable_region
+from delaystab.geometry.tau_e_max import plane_tau_max
 from delaystab.model.bodies import build_model
 from delaystab.study.areamap_model import plane_axes
 
@@ -31,6 +33,11 @@ CHECKED = {
     "activation": ("P1", {"tau_a": 0.04, "Kpb": 1.8, "Kdb": 1.0}),
     "double-pendulum": ("coupled", {**COUPLED, "body_mass": 60, "height": 1.75}),
 }
+#: example -> (gain set, its model parameters, τ_b) of the tiny τ_e* study
+TAU_E_MAX = {
+    "activation": ("P3", {"tau_a": 0.04, "Kpb": 3.5, "Kdb": 0.4}, 0.2),
+    "double-pendulum": ("coupled", CHECKED["double-pendulum"][1], 0.14),
+}
 
 
 @pytest.mark.parametrize("name", sorted(CHECKED))
@@ -42,7 +49,8 @@ def test_an_example_study_runs_and_records_its_model(tmp_path, name):
     rules = planned_rules(dry.stdout)
     assert set(rules) == {
         "area_map_chunk", "chart", "aggregate_areas", "figure_4", "figure_5",
-        "figure_6", "figure_7", "all",
+        "figure_6", "figure_7", "tau_e_max", "table_tau_e_max",
+        "figure_tau_e_max", "all",
     }  # fmt: skip
     assert "not planned on this model" in dry.stdout
     snakemake(wd, "-j2", *args)
@@ -63,8 +71,28 @@ def test_an_example_study_runs_and_records_its_model(tmp_path, name):
     for chart in ("fig4a", "fig5a"):
         with xr.open_dataset(results / "charts" / f"{chart}.nc") as ds:
             assert ds.attrs["model"] == name
-    for fig in ("fig4", "fig5", "fig6", "fig7"):
+    for fig in ("fig4", "fig5", "fig6", "fig7", "tau_e_max"):
         assert (results / "figures" / f"{fig}.png").stat().st_size > 0
-    assert not (results / "tau_e_max").exists()
+    check_tau_e_max(results, name)
     assert not (results / "design.nc").exists()
     assert (ROOT / "config" / "examples" / f"{name}.yaml").exists()
+
+
+def check_tau_e_max(results, name: str) -> None:
+    """The τ_e* file is self-describing, names the model, and holds what
+    plane_tau_max gives on the system built directly (certified where it is)."""
+    gains, params, tb = TAU_E_MAX[name]
+    system = build_model(name, {**params, "tau_b": tb}, tau_e=0.5)
+    ref = plane_tau_max(system, scan_points=20)
+    assert ref.tau_e_max is not None
+    with xr.open_dataset(results / "tau_e_max" / f"{gains}.nc") as ds:
+        assert ds.attrs["model"] == name
+        assert json.loads(ds.attrs["config_json"])["model"]["name"] == name
+        for v in ("tau_e_max", "unbounded", "certified", "intervals"):
+            assert ds[v].attrs["long_name"] and "units" in ds[v].attrs
+        assert ds.tau_b.attrs["units"] == "s"
+        assert float(ds.tau_e_max.sel(tau_b=tb)) == ref.tau_e_max
+        assert int(ds.certified.sel(tau_b=tb)) == int(ref.certified)
+    table = (results / "tables" / "tau_e_max.csv").read_text().splitlines()
+    assert table[0].startswith("gains,Kpb_bar,Kdb_bar,tau_b_s,tau_e_max_s")
+    assert len(table) == 2 and table[1].startswith(f"{gains},")
