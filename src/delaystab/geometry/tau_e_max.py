@@ -23,6 +23,7 @@ from .tau_e_walk import SystemWalk, Walk, exact_quadrant_part
 __all__ = [
     "TAU_SCAN_MIN",
     "TauEMaxResult",
+    "plane_search_refusal",
     "plane_tau_max",
     "tau_e_max",
     "tau_e_max_scan",
@@ -400,23 +401,7 @@ def plane_tau_max(
         raise ValueError(f"window: got {window!r}; must be 'first-quadrant'")
     if not isinstance(system, DelaySystem):
         raise TypeError(f"system: must be a DelaySystem, got {type(system).__name__}")
-    if system.plane is None:
-        raise ValueError("plane: the system has no gain plane (nothing to search)")
-    check_pd_plane(system)
-    if system.is_neutral:
-        raise ValueError(
-            "neutral: the plane delay search takes retarded systems only (no "
-            "frequency bound for the crossing delays of a neutral system)"
-        )
-    p = system.plane
-    v = np.linalg.solve(system.E, p.b)
-    if abs(p.c1 @ v) > 1e-12 * np.linalg.norm(p.c1) * np.linalg.norm(v):
-        raise ValueError(
-            "plane: c1^T E^-1 b != 0 (the output responds to the input at first "
-            "order): no frequency bound for the crossing delays"
-        )
-    if float(system.with_gains(0.0, 0.0).essential_abscissa()) >= 0:
-        raise ValueError("neutral: the essential spectrum reaches Re >= 0")
+    _check_searchable(system)
     lo, hi = _checked(tau_range, tol, scan_points)
     grid = np.linspace(lo, hi, int(scan_points))
     walk = SystemWalk(system, rtol, (lo, hi), tol, grid)
@@ -440,3 +425,36 @@ def plane_tau_max(
         return replace(r, tau_e_max=0.0, witness=None)
     b = r.intervals[first][1]
     return replace(r, tau_e_max=None if b >= hi else b, witness=r.witnesses[first][1])
+
+
+def _check_searchable(system: DelaySystem) -> None:
+    """Raise ValueError unless :func:`plane_tau_max` can search ``system``."""
+    if system.plane is None:
+        raise ValueError("plane: the system has no gain plane (nothing to search)")
+    check_pd_plane(system)
+    if system.is_neutral:
+        raise ValueError(
+            "neutral: the plane delay search takes retarded systems only (no "
+            "frequency bound for the crossing delays of a neutral system)"
+        )
+    p = system.plane
+    v = np.linalg.solve(system.E, p.b)
+    if abs(p.c1 @ v) > 1e-12 * np.linalg.norm(p.c1) * np.linalg.norm(v):
+        raise ValueError(
+            "plane: c1^T E^-1 b != 0 (the output responds to the input at first "
+            "order): no frequency bound for the crossing delays"
+        )
+    if float(system.with_gains(0.0, 0.0).essential_abscissa()) >= 0:
+        raise ValueError("neutral: the essential spectrum reaches Re >= 0")
+
+
+def plane_search_refusal(system: DelaySystem) -> str:
+    """Why :func:`plane_tau_max` refuses ``system`` (its error message), or
+    ``""`` when it can search it: a PD plane, a retarded system, and an output
+    :math:`c_1` that does not respond to :math:`b` at first order
+    (:math:`c_1^\\mathsf{T}E^{-1}b = 0`)."""
+    try:
+        _check_searchable(system)
+    except ValueError as err:
+        return str(err)
+    return ""

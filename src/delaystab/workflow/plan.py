@@ -19,7 +19,7 @@ from ..model.models import BodyConstants
 from ..model.paper import REFLEX_POINTS
 from ..store import layout
 from ..study.health import HealthTolerances
-from ..study.modelspec import ModelSpec, reflex_pair
+from ..study.modelspec import FILE_MODEL, ModelSpec, reflex_pair
 from ..study.settings import DesignSettings
 from .config import (
     axis_values,
@@ -206,6 +206,8 @@ class Plan(NonlinearSpecs):
         planned on models in this version).
         """
         out = set(PRODUCTS) if self.scalar else set(MODEL_PRODUCTS)
+        if self.tau_e_max_refusal:
+            out.discard("tau_e_max")
         for product, section in (
             ("design", "design"),
             ("nonlinear", "nonlinear"),
@@ -221,10 +223,30 @@ class Plan(NonlinearSpecs):
             return []
         missing = [p for p in PRODUCTS if p not in MODEL_PRODUCTS]
         what = self.model.file or self.model.name
-        return [
+        out = [
             f"NOTE: model {what}: planned {', '.join(sorted(MODEL_PRODUCTS))}; "
             f"not planned on this model: {', '.join(missing)}"
         ]
+        if self.tau_e_max_refusal:
+            out.append(
+                f"NOTE: model {what}: tau_e_max not planned, the plane delay "
+                f"search cannot take this model ({self.tau_e_max_refusal})"
+            )
+        return out
+
+    @cached_property
+    def tau_e_max_refusal(self) -> str:
+        """Why τ_e* cannot be searched on the study's model file (a neutral
+        file, or an output that responds to the plane's input at first order:
+        :func:`~delaystab.geometry.tau_e_max.plane_search_refusal`); ``""``
+        for the built-in models and a file it can search."""
+        if self.model.name != FILE_MODEL:
+            return ""
+        # imported here: the search's numerics are needed by file studies only
+        from ..geometry.tau_e_max import plane_search_refusal
+        from ..model.modelfile import read_model_file
+
+        return plane_search_refusal(read_model_file(self.model.file).system)
 
     def reflex(self, gains: str) -> str:
         """Gain set ``gains`` as model parameters (JSON)."""

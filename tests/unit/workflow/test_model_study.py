@@ -24,6 +24,7 @@ from delaystab.model.bodies import (
     double_pendulum_matrices,
     segments_from_body,
 )
+from delaystab.model.modelfile import read_model_file
 from delaystab.model.models import BodyConstants, assisted_model
 from delaystab.spectrum.rightmost import rightmost
 from delaystab.study.areamap_model import compute_combination_system, plane_axes
@@ -111,6 +112,20 @@ def test_a_model_file_study_is_valid_and_names_its_one_gain_set(tmp_path):
     bad = _file_overlay(EQ27).replace("tau_e_max: {gains: [eq27]}", "")
     with pytest.raises(ConfigError, match=r"^config key 'tau_e_max.gains\[0\]'.*eq27"):
         _config(bad)
+
+
+def test_a_neutral_model_file_study_plans_no_tau_e_max_and_says_why(tmp_path):
+    data = yaml.safe_load(EQ27.read_text())
+    data["neutral"] = [{"tau": 0.2, "B": [[0, 0], [0, -0.1]]}]
+    path = _write_file(tmp_path, "eq27.yaml", data)
+    plan = Plan(_config(_file_overlay(path)))
+    with pytest.raises(ValueError) as err:
+        plane_tau_max(read_model_file(path).system, scan_points=10)
+    assert plan.tau_e_max_refusal == str(err.value) and "neutral" in str(err.value)
+    assert "tau_e_max" not in plan.products() and plan.tau_e_max_gains == []
+    assert not any("tau_e_max" in t for t in plan.targets())
+    assert "tau_e_max not planned" in plan.notes()[-1]
+    assert Plan(_config(_file_overlay(EQ27))).tau_e_max_refusal == ""
 
 
 def test_tau_e_max_gain_sets_of_the_wrong_form_are_refused():
