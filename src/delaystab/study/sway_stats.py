@@ -36,6 +36,8 @@ __all__ = [
     "SWAY_HEADER",
     "SwayStatsPanel",
     "SwayStatsSettings",
+    "panel_maps",
+    "panels_dataset",
     "sway_rows",
     "sway_stats_dataset",
 ]
@@ -122,12 +124,61 @@ def _sway(dde, s: SwayStatsSettings):
 def _panel(p: SwayStatsPanel, s: SwayStatsSettings) -> dict[str, Any]:
     c = s.constants
     region = exoskeleton_region(p.pair[0], p.pair[1], p.tau_b, p.tau_e, constants=c)
+
+    def sway(Kpe=None, Kde=None):
+        if Kpe is None:
+            return _sway(assisted_model(*p.pair, p.tau_b, constants=c), s)
+        return _sway(assisted_model(*p.pair, p.tau_b, Kpe, Kde, p.tau_e, c), s)
+
+    def fastest(kpe, kde, start):
+        return optimal_gains(
+            p.pair[0],
+            p.pair[1],
+            p.tau_b,
+            p.tau_e,
+            constants=c,
+            modes=s.modes,
+            grid=s.resolution,
+            rounds=s.design_rounds,
+            starts=s.design_starts,
+            start_map=(kpe, kde, start),
+            region=region,
+        )
+
+    def alpha_at(Kpe, Kde):
+        dde = assisted_model(*p.pair, p.tau_b, Kpe, Kde, p.tau_e, c)
+        return float(rightmost(dde, s.modes).spectral_abscissa)
+
+    return panel_maps(region, s.resolution, sway, fastest, alpha_at)
+
+
+def panel_maps(region, resolution: int, sway, fastest, alpha_at) -> dict[str, Any]:
+    """The maps of one panel, for any model (the model enters by callables).
+
+    Parameters
+    ----------
+    region : StableRegion
+        The panel's exact first-quadrant stable set: the map's window is its
+        padded bounding box, its outline is stored.
+    resolution : int
+        Points per gain axis.
+    sway : callable
+        ``sway(Kpe, Kde)``: the :class:`~delaystab.stochastic.sway.SwayResult`
+        of the model at gain arrays (one batch); ``sway()`` of the unassisted
+        model (plane gains 0).
+    fastest : callable
+        ``fastest(kpe, kde, alpha)``: the design's
+        :class:`~delaystab.design.results.Optimum` from the start map
+        (α of the map, 10⁶ where not stable), or None.
+    alpha_at : callable
+        ``alpha_at(Kpe, Kde)``: the spectral abscissa at one point (1/s).
+    """
     x0, x1, y0, y1 = padded_window(region.bbox)
-    kpe = np.linspace(x0, x1, s.resolution)
-    kde = np.linspace(y0, y1, s.resolution)
+    kpe = np.linspace(x0, x1, resolution)
+    kde = np.linspace(y0, y1, resolution)
     X, Y = np.meshgrid(kpe, kde, indexing="ij")
-    res = _sway(assisted_model(*p.pair, p.tau_b, X, Y, p.tau_e, c), s)
-    ref = _sway(assisted_model(*p.pair, p.tau_b, constants=c), s)
+    res = sway(X, Y)
+    ref = sway()
     alpha = np.where(res.status == 1, np.inf, res.spectral_abscissa)
     out = {k: res.measures.values[k] for k in MAPPED}
     out.update(
@@ -142,25 +193,17 @@ def _panel(p: SwayStatsPanel, s: SwayStatsSettings) -> dict[str, Any]:
         band_limited=res.measures.band_limited,
         outline=region_outline(region),
     )
-    out["least"] = _least_rms(p, s, out["rms"], kpe, kde)
+    out["least"] = _least_rms(sway, out["rms"], kpe, kde)
+    least = out["least"]
+    out["alpha_at_least_rms"] = (
+        alpha_at(least[0], least[1]) if np.isfinite(least[2]) else math.nan
+    )
     # the design: the gains of fastest decay, from this map as starting map
     best = None
     if np.any(np.isfinite(alpha)) and not region.empty:
-        best = optimal_gains(
-            p.pair[0],
-            p.pair[1],
-            p.tau_b,
-            p.tau_e,
-            constants=c,
-            modes=s.modes,
-            grid=s.resolution,
-            rounds=s.design_rounds,
-            starts=s.design_starts,
-            start_map=(kpe, kde, np.where(np.isfinite(alpha), alpha, 1e6)),
-            region=region,
-        )
+        best = fastest(kpe, kde, np.where(np.isfinite(alpha), alpha, 1e6))
     if best is not None:
-        at = _sway(assisted_model(*p.pair, p.tau_b, best.Kpe, best.Kde, p.tau_e, c), s)
+        at = sway(np.asarray(best.Kpe, float), np.asarray(best.Kde, float))
         out["fastest"] = (
             best.Kpe,
             best.Kde,
@@ -176,12 +219,13 @@ def _panel(p: SwayStatsPanel, s: SwayStatsSettings) -> dict[str, Any]:
 ZOOM_ROUNDS, ZOOM_POINTS = 3, 11
 
 
-def _least_rms(p: SwayStatsPanel, s: SwayStatsSettings, rms, kpe, kde):
+def _least_rms(sway, rms, kpe, kde):
     """(K_pe, K_de, RMS, on the window's edge) of least RMS sway.
 
     From the map's minimum, :data:`ZOOM_ROUNDS` grids of :data:`ZOOM_POINTS`²
     points, each over ±1 cell of the previous one (clipped to the window), every
-    grid one vectorized batch. NaN where no point of the map is stable.
+    grid one vectorized batch (``sway(Kpe, Kde)`` of :func:`panel_maps`). NaN
+    where no point of the map is stable.
     """
     if not np.any(np.isfinite(rms)):
         return (math.nan, math.nan, math.nan, 0)
@@ -193,8 +237,7 @@ def _least_rms(p: SwayStatsPanel, s: SwayStatsSettings, rms, kpe, kde):
         xs = np.clip(np.linspace(x - dx, x + dx, ZOOM_POINTS), lo[0], hi[0])
         ys = np.clip(np.linspace(y - dy, y + dy, ZOOM_POINTS), lo[1], hi[1])
         X, Y = np.meshgrid(xs, ys, indexing="ij")
-        dde = assisted_model(*p.pair, p.tau_b, X, Y, p.tau_e, s.constants)
-        zoom = _sway(dde, s).measures.values["rms"]
+        zoom = sway(X, Y).measures.values["rms"]
         if np.any(np.isfinite(zoom)) and np.nanmin(zoom) < best:
             i, j = np.unravel_index(int(np.nanargmin(zoom)), zoom.shape)
             x, y, best = float(X[i, j]), float(Y[i, j]), float(zoom[i, j])
@@ -223,11 +266,26 @@ def sway_stats_dataset(
     ``boundary_point``. Variables: ``rms``, ``velocity_rms``, ``mean_distance``,
     ``mean_velocity``, ``rms_error``, ``spectral_abscissa``, ``status``,
     ``reduction_ratio`` (RMS over the unassisted RMS; NaN where either is
-    undefined) over the maps; ``unassisted_rms``, ``unassisted_mean_velocity``
+    undefined) over the maps; ``unassisted_rms``, ``unassisted_mean_velocity``,
+    the least-RMS gains with ``alpha_at_least_rms`` (the spectral abscissa there)
     and the design's fastest-decay gains per panel; ``boundary_x``,
     ``boundary_y``: the exact outline of each panel's stable set.
     """
-    data = [_panel(p, settings) for p in panels]
+    return panels_dataset(
+        panels, [_panel(p, settings) for p in panels], settings, config
+    )
+
+
+def panels_dataset(
+    panels: Sequence[SwayStatsPanel],
+    data: Sequence[Mapping[str, Any]],
+    settings: SwayStatsSettings,
+    config: Mapping[str, Any] | None = None,
+    description: Mapping[str, Any] | None = None,
+) -> xr.Dataset:
+    """The dataset of :func:`sway_stats_dataset` from the panels' maps
+    (:func:`panel_maps`); ``description`` (the model) overrides or adds
+    attributes."""
     y_unit = OUTPUT_UNITS[settings.output][0]
     unit = {
         "rms": y_unit,
@@ -316,6 +374,14 @@ def sway_stats_dataset(
         least[:, 2],
         attrs("rms", units=y_unit, long_name="least RMS sway over the panel's gains"),
     )
+    variables["alpha_at_least_rms"] = (
+        "panel",
+        np.array([d["alpha_at_least_rms"] for d in data], float),
+        attrs(
+            "spectral_abscissa",
+            long_name="spectral abscissa at the gains of least RMS sway",
+        ),
+    )
     variables["least_rms_on_edge"] = (
         "panel",
         least[:, 3].astype(np.int8),
@@ -360,6 +426,7 @@ def sway_stats_dataset(
             else "every measure over all frequencies",
             "resolution": s.resolution,
             "Conventions": "CF-1.10",
+            **dict(description or {}),
             **provenance_attrs(modes=s.modes, config=config, what="sway_stats"),
         },
     )
@@ -369,8 +436,9 @@ def sway_rows(ds: xr.Dataset) -> list[list[Any]]:
     """One row of ``tables/sway.csv`` per panel (:data:`SWAY_HEADER`).
 
     The least RMS sway is the refined minimum of the map (:func:`_least_rms`); on
-    the window's edge it may continue outside (flagged). α there is recomputed
-    with the rightmost-root engine.
+    the window's edge it may continue outside (flagged). α there is the
+    dataset's ``alpha_at_least_rms`` (recomputed with the rightmost-root engine
+    of eq. 27 for a dataset without it).
     """
     rows = []
     modes = int(ds.attrs["galerkin_modes"])
@@ -382,7 +450,9 @@ def sway_rows(ds: xr.Dataset) -> list[list[Any]]:
                                                    "least_rms")]  # fmt: skip
         edge = int(ds.least_rms_on_edge.values[i])
         alpha = math.nan
-        if np.isfinite(least[2]):
+        if "alpha_at_least_rms" in ds:
+            alpha = float(ds.alpha_at_least_rms.values[i])
+        elif np.isfinite(least[2]):
             dde = assisted_model(
                 float(ds.Kpb_bar[i]), float(ds.Kdb_bar[i]), float(ds.tau_b[i]),
                 least[0], least[1], float(ds.tau_e[i]),
