@@ -26,6 +26,7 @@ from ..geometry.planecurve import check_pd_plane
 from ..model.bodies import MODELS
 from ..model.modelfile import read_model_file
 from ..study.models import FILE_MODEL, ModelSpec, file_sha256
+from ..study.sway_outputs import sway_outputs
 from ..timedomain.model import DORSI_FIT, PLANTAR_FIT
 from ..timedomain.steps import commensurate_step
 from .budget import check_budget
@@ -612,3 +613,27 @@ def check_model_study(config: Mapping[str, Any], model: ModelSpec) -> None:
             _number(f"charts.{fig}[{i}].tau_e", p["tau_e"])
     check_nonlinear(config)
     check_budget(config, _fail)
+    check_model_sway_stats(config, model)
+
+
+def check_model_sway_stats(config: Mapping[str, Any], model: ModelSpec) -> None:
+    """The ``sway_stats`` section of a model study: as :func:`check_sway_stats`,
+    its panels' gain sets of the model's form, and an output the model defines
+    (:func:`~delaystab.study.sway_outputs.sway_outputs`)."""
+    s = config["sway_stats"]
+    _number("sway_stats.noise.intensity", s["noise"]["intensity"])
+    _number("sway_stats.noise.tau", s["noise"]["tau"])
+    _window("sway_stats.band", s["band"])
+    for i, p in enumerate(s["panels"] or ()):
+        _check_form(f"sway_stats.panels[{i}].gains", p["gains"], config, model)
+        _number(f"sway_stats.panels[{i}].tau_b", p["tau_b"])
+        _number(f"sway_stats.panels[{i}].tau_e", p["tau_e"])
+    allowed = sway_outputs(model)
+    if s["output"] not in allowed:
+        label = model.file if model.name == FILE_MODEL else model.name
+        _fail(
+            "sway_stats.output",
+            s["output"],
+            f"model {label} defines the sway outputs {', '.join(allowed)} "
+            "(docs/sway.md)",
+        )

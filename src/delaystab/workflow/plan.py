@@ -38,6 +38,7 @@ from .specs import (
     ModelAggregateSpec,
     ModelChunkSpec,
     ModelPanelChartSpec,
+    ModelSwayStatsSpec,
     PanelChartSpec,
     PendulumChartSpec,
     ReflexChartSpec,
@@ -121,7 +122,7 @@ PRODUCTS = (
 )
 
 #: What a study on another model than the paper's scalar path plans.
-MODEL_PRODUCTS = frozenset({"area_map", "panels"})
+MODEL_PRODUCTS = frozenset({"area_map", "panels", "sway_stats"})
 
 #: The product each figure draws.
 FIGURE_PRODUCTS = {
@@ -201,8 +202,8 @@ class Plan(NonlinearSpecs):
         product, less those switched off (``design.enabled``,
         ``nonlinear.enabled``, ``sway_stats.enabled``); another model has
         :data:`MODEL_PRODUCTS` (the nonlinear model is the paper's body only;
-        τ_e*, the design, the sway statistics and the Fig. 3(b) chart are not
-        planned on models in this version).
+        τ_e*, the design and the Fig. 3(b) chart are not planned on models in
+        this version).
         """
         out = set(PRODUCTS) if self.scalar else set(MODEL_PRODUCTS)
         for product, section in (
@@ -279,10 +280,22 @@ class Plan(NonlinearSpecs):
         ]
 
     def sway_stats_spec(self) -> SwayStatsSpec:
+        """The sway job; on a model study a :class:`ModelSwayStatsSpec` with the
+        model and the panels' gain sets as model parameters."""
         s = self.config["sway_stats"]
         d = self.config["design"]
-        return SwayStatsSpec(
-            panels=tuple(self.sway_stats_panels()),
+        panels = tuple(self.sway_stats_panels())
+        kind, extra = SwayStatsSpec, {}
+        if not self.scalar:
+            kind = ModelSwayStatsSpec
+            names = sorted({p[1] for p in panels})
+            extra = {
+                "model": self.model,
+                "reflex": tuple((g, self.reflex(g)) for g in names),
+            }
+        return kind(
+            **extra,
+            panels=panels,
             constants=self.constants,
             modes=self.modes,
             resolution=int(s["resolution"]),

@@ -30,6 +30,7 @@ __all__ = [
     "ModelAggregateSpec",
     "ModelChunkSpec",
     "ModelPanelChartSpec",
+    "ModelSwayStatsSpec",
     "NonlinearSettings",
     "PanelChartSpec",
     "PendulumChartSpec",
@@ -279,6 +280,16 @@ class ModelPanelChartSpec(PanelChartSpec):
 
     model: ModelSpec
     reflex: str
+
+
+@dataclass(frozen=True)
+class ModelSwayStatsSpec(SwayStatsSpec):
+    """The sway-statistics job of a model study: ``reflex`` is (gain set, its
+    model parameters as JSON) for every gain set the panels name, sorted by
+    name; ``pair`` of a panel is NaN for gain sets without (K̄pb, K̄db)."""
+
+    model: ModelSpec
+    reflex: tuple[tuple[str, str], ...]
 
 
 # ------------------------------------------------------------------- codec

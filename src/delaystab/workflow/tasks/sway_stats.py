@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
+import json
 import time
 from collections.abc import Mapping
 from typing import Any
 
 from ...store.atomic import write_csv, write_netcdf
+from ...study.sway_model import model_sway_stats_dataset
 from ...study.sway_stats import (
     SWAY_HEADER,
     SwayStatsPanel,
@@ -14,15 +16,17 @@ from ...study.sway_stats import (
     sway_rows,
     sway_stats_dataset,
 )
-from ..specs import SwayStatsSpec, from_params
+from ..specs import ModelSwayStatsSpec, SwayStatsSpec, from_params
 from .common import log, provenance
 
 __all__ = ["run_sway_stats"]
 
 
 def run_sway_stats(params: Mapping[str, Any], nc, csv) -> None:
-    """Rule ``sway_stats``: ``results/sway_stats.nc`` and ``tables/sway.csv``."""
-    spec = from_params(SwayStatsSpec, params)
+    """Rule ``sway_stats``: ``results/sway_stats.nc`` and ``tables/sway.csv``
+    (of the study's model when the spec carries one)."""
+    kind = ModelSwayStatsSpec if "model" in params else SwayStatsSpec
+    spec = from_params(kind, params)
     t0, c0 = time.perf_counter(), time.process_time()
     settings = SwayStatsSettings(
         constants=spec.constants,
@@ -35,9 +39,14 @@ def run_sway_stats(params: Mapping[str, Any], nc, csv) -> None:
         design_rounds=spec.design_rounds,
         design_starts=spec.design_starts,
     )
-    ds = sway_stats_dataset(
-        [SwayStatsPanel(*p) for p in spec.panels], settings, config=provenance(spec)
-    )
+    panels = [SwayStatsPanel(*p) for p in spec.panels]
+    if isinstance(spec, ModelSwayStatsSpec):
+        reflex = {g: json.loads(r) for g, r in spec.reflex}
+        ds = model_sway_stats_dataset(
+            spec.model, reflex, panels, settings, config=provenance(spec)
+        )
+    else:
+        ds = sway_stats_dataset(panels, settings, config=provenance(spec))
     rows = sway_rows(ds)
     for r in rows:
         log.info(
