@@ -89,8 +89,11 @@ def sway_stats(sway_stats: str, suptitle: str | None = None) -> Figure:
         _panel(axes.flat[i], ds, i)
     for ax in axes.flat[n:]:
         ax.set_visible(False)
+    # the scalar path's file names eq. 27; a model study's names its model
+    model = str(ds.attrs.get("model", "assisted"))
+    where = "eq. 27" if model.startswith("assisted") else f"model {model}"
     handles = [
-        Line2D([], [], color="k", lw=1.2, label="exact stability boundary (eq. 27)"),
+        Line2D([], [], color="k", lw=1.2, label=f"exact stability boundary ({where})"),
         Line2D(
             [],
             [],

@@ -88,14 +88,18 @@ def _sway(system: DelaySystem, ch: ModelChannels, s: SwayStatsSettings) -> SwayR
 
 
 def system_panel_maps(
-    system: DelaySystem, channels: ModelChannels, s: SwayStatsSettings
+    system: DelaySystem,
+    channels: ModelChannels,
+    s: SwayStatsSettings,
+    window: tuple[float, float, float, float] | None = None,
 ) -> dict[str, Any]:
     """The maps of one panel (:func:`~delaystab.study.sway_stats.panel_maps`) of
     one system with a PD plane (plane gains 0: the unassisted model).
 
     Every map and every zoom grid is one batch ``system.with_gains(Kpe, Kde)``
     through :func:`~delaystab.stochastic.sway.stationary_sway` (``s.modes``
-    collocation intervals).
+    collocation intervals). ``window``: as
+    :func:`~delaystab.study.sway_stats.panel_maps` (default the chart's).
     """
     if system.shape != ():
         raise ValueError(f"system: one system, got batch shape {system.shape}")
@@ -121,7 +125,7 @@ def system_panel_maps(
         res = rightmost_system(system.with_gains(Kpe, Kde), s.modes)
         return float(res.spectral_abscissa)
 
-    return panel_maps(region, s.resolution, sway, fastest, alpha_at)
+    return panel_maps(region, s.resolution, sway, fastest, alpha_at, window)
 
 
 def model_sway_stats_dataset(

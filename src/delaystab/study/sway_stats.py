@@ -152,7 +152,9 @@ def _panel(p: SwayStatsPanel, s: SwayStatsSettings) -> dict[str, Any]:
     return panel_maps(region, s.resolution, sway, fastest, alpha_at)
 
 
-def panel_maps(region, resolution: int, sway, fastest, alpha_at) -> dict[str, Any]:
+def panel_maps(
+    region, resolution: int, sway, fastest, alpha_at, window=None
+) -> dict[str, Any]:
     """The maps of one panel, for any model (the model enters by callables).
 
     Parameters
@@ -172,8 +174,10 @@ def panel_maps(region, resolution: int, sway, fastest, alpha_at) -> dict[str, An
         (α of the map, 10⁶ where not stable), or None.
     alpha_at : callable
         ``alpha_at(Kpe, Kde)``: the spectral abscissa at one point (1/s).
+    window : (float, float, float, float), optional
+        (K_pe min, max, K_de min, max) of the map instead of the chart's window.
     """
-    x0, x1, y0, y1 = padded_window(region.bbox)
+    x0, x1, y0, y1 = padded_window(region.bbox) if window is None else window
     kpe = np.linspace(x0, x1, resolution)
     kde = np.linspace(y0, y1, resolution)
     X, Y = np.meshgrid(kpe, kde, indexing="ij")
