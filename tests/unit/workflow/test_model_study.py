@@ -164,16 +164,18 @@ def test_the_paper_model_with_an_exoskeleton_inertia_runs_the_system_path():
 
 
 @pytest.mark.parametrize("name", ["activation", "double-pendulum"])
-def test_a_model_study_plans_the_area_map_and_the_panels_only(name):
+def test_a_model_study_plans_the_area_map_the_panels_and_the_sway_only(name):
     plan = Plan(_config(EXAMPLES / f"{name}.yaml"))
-    assert plan.products() == MODEL_PRODUCTS == {"area_map", "panels"}
+    assert plan.products() == MODEL_PRODUCTS == {"area_map", "panels", "sway_stats"}
     assert plan.charts == list(plan.panels)
-    assert [f.name for f in plan.figures()] == ["fig4", "fig5", "fig6", "fig7"]
+    figures = ["fig4", "fig5", "fig6", "fig7", "sway_stats"]
+    assert [f.name for f in plan.figures()] == figures
     assert plan.tau_e_max_gains == [] and plan.sway_figures == []
     targets = plan.targets()
     n_chunks = len(plan.gains) * len(plan.chunks)
     assert sum("/area_map/" in t for t in targets) == n_chunks
-    for absent in ("tau_e_max", "design", "sway", "recovery", "table1", "fig2"):
+    assert not any("/sway/" in t for t in targets)  # the nonlinear model's sways
+    for absent in ("tau_e_max", "design", "recovery", "table1", "fig2"):
         assert not any(absent in Path(t).name or f"/{absent}/" in t for t in targets)
     spec = plan.chunk_spec(plan.gains[0], 0)
     assert isinstance(spec, ModelChunkSpec) and spec.model.name == name
