@@ -11,12 +11,13 @@
 # the numerical health; then the Fig. 4/5 panels (the default panels of
 # config/config.yaml) on this model. Results: results/areas.nc,
 # results/tables/areas.csv, results/tables/health.csv, results/charts/,
-# results/figures/ (fig4, fig5, fig6, fig7). Compare results/tables/areas.csv
-# with the default run's to see how the lag shrinks the stabilizing set.
+# results/figures/ (fig4, fig5, fig6, fig7, sway_stats), results/sway_stats.nc,
+# results/tables/sway.csv. Compare results/tables/areas.csv and sway.csv with
+# the default run's to see what the lag does to the stabilizing set and the sway.
 #
 # This file is merged into config/config.yaml key by key: it only holds what it
-# changes. About 10 CPU minutes, 5 minutes on two free cores (the exact regions
-# of a 3-state model cost a few CPU seconds each).
+# changes. About 11 CPU minutes, 6 minutes on two free cores (the exact regions
+# of a 3-state model cost a few CPU seconds each; the sway maps about 70 CPU s).
 model:
   name: activation
   parameters: {tau_a: 0.04}   # s: muscle activation time constant
@@ -28,9 +29,16 @@ area_map:
   chunk_size: 8               # combinations per job: 2 jobs per gain set
 charts:
   resolution: 101             # points per axis of every Fig. 4/5 panel
+# The sway statistics (docs/sway.md) on this model: for every Fig. 4/5 panel
+# (those of config/config.yaml), maps over (Kpe, Kde) of the stationary sway
+# under a white torque noise at the ankle (theta: the ankle angle), the
+# unassisted reference and the least-RMS gains beside the fastest decay:
+# results/sway_stats.nc, results/tables/sway.csv, results/figures/sway_stats.
+sway_stats:
+  resolution: 41              # points per gain axis of each map (about 40-70 CPU s)
 # The nonlinear muscle model (eqs. 17-22) is the paper's body only: a study on
-# another model must switch it off. tau_e*, the design, the sway statistics,
-# Fig. 2, Fig. 3 and the paper's tables are not planned on this model (the run
-# prints a NOTE saying so).
+# another model must switch it off. tau_e*, the design, Fig. 2, Fig. 3 and the
+# paper's tables are not planned on this model (the run prints a NOTE saying
+# so).
 nonlinear:
   enabled: false

@@ -19,7 +19,8 @@
 # (Kpe, Kde) >= 0 make the body stable, and how large that set is (0: the
 # exoskeleton cannot rescue it). Results: results/areas.nc,
 # results/tables/areas.csv, results/figures/fig4, fig5 (the panels below), fig6,
-# fig7. About a minute on two cores.
+# fig7, and the sway statistics of those panels. About 90 CPU seconds (the sway
+# maps about 40 of them), a minute or two on two cores.
 #
 # This file is merged into config/config.yaml key by key: it only holds what it
 # changes (reflex_gains P0-P3 of that file stay defined but are not used).
@@ -47,9 +48,16 @@ charts:
     - {gains: coupled, tau_b: 0.14, tau_e: 0.05}
     - {gains: coupled, tau_b: 0.14, tau_e: 0.1}
     - {gains: diagonal, tau_b: 0.08, tau_e: 0.05}
+# The sway statistics (docs/sway.md) on this model: for every panel above, maps
+# over (Kpe, Kde) of the stationary sway under a white torque noise at the ankle
+# (theta: the ankle angle), the unassisted reference and the least-RMS gains
+# beside the fastest decay: results/sway_stats.nc, results/tables/sway.csv,
+# results/figures/sway_stats.
+sway_stats:
+  resolution: 41              # points per gain axis of each map (about 40-70 CPU s)
 # The nonlinear muscle model (eqs. 17-22) is the paper's body only: a study on
-# another model must switch it off. tau_e*, the design, the sway statistics,
-# Fig. 2, Fig. 3 and the paper's tables are not planned on this model (the run
-# prints a NOTE saying so).
+# another model must switch it off. tau_e*, the design, Fig. 2, Fig. 3 and the
+# paper's tables are not planned on this model (the run prints a NOTE saying
+# so).
 nonlinear:
   enabled: false

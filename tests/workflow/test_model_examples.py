@@ -42,7 +42,7 @@ def test_an_example_study_runs_and_records_its_model(tmp_path, name):
     rules = planned_rules(dry.stdout)
     assert set(rules) == {
         "area_map_chunk", "chart", "aggregate_areas", "figure_4", "figure_5",
-        "figure_6", "figure_7", "all",
+        "figure_6", "figure_7", "sway_stats", "figure_sway_stats", "all",
     }  # fmt: skip
     assert "not planned on this model" in dry.stdout
     snakemake(wd, "-j2", *args)
@@ -63,7 +63,18 @@ def test_an_example_study_runs_and_records_its_model(tmp_path, name):
     for chart in ("fig4a", "fig5a"):
         with xr.open_dataset(results / "charts" / f"{chart}.nc") as ds:
             assert ds.attrs["model"] == name
-    for fig in ("fig4", "fig5", "fig6", "fig7"):
+    with xr.open_dataset(results / "sway_stats.nc", engine="h5netcdf") as ds:
+        assert ds.attrs["model"] == name
+        assert json.loads(ds.attrs["config_json"])["model"]["name"] == name
+        assert list(ds.panel.values) == ["fig4a", "fig5a"]
+        for v in ("rms", "mean_velocity", "unassisted_rms", "least_rms", "status"):
+            assert ds[v].attrs["long_name"], v
+        assert ds.rms.attrs["units"] == "rad"
+        assert ds.Kpe.attrs["units"] and ds.Kde.attrs["units"]
+        assert int((ds.status == 0).sum()) > 0
+        assert ds.rms.sizes["i_Kpe"] == 7
+    assert (results / "tables" / "sway.csv").stat().st_size > 0
+    for fig in ("fig4", "fig5", "fig6", "fig7", "sway_stats"):
         assert (results / "figures" / f"{fig}.png").stat().st_size > 0
     assert not (results / "tau_e_max").exists()
     assert not (results / "design.nc").exists()

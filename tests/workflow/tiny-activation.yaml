@@ -9,6 +9,8 @@ charts:
   resolution: 11
   fig4: [{gains: P0, tau_b: 0.2, tau_e: 0.1}]
   fig5: [{gains: P1, tau_b: 0.2, tau_e: 0.1}]
+sway_stats:
+  resolution: 7
 figures:
   formats: [png]
   dpi: 60

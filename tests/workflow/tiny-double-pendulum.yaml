@@ -8,6 +8,8 @@ charts:
   resolution: 11
   fig4: [{gains: coupled, tau_b: 0.1, tau_e: 0.1}]
   fig5: [{gains: coupled, tau_b: 0.14, tau_e: 0.05}]
+sway_stats:
+  resolution: 7
 figures:
   formats: [png]
   dpi: 60
