@@ -208,6 +208,15 @@ BAD_CONFIGS = [
         "area_map.gains[0]",
     ),
     (
+        "sway output a model file does not define",
+        "model:\n  file: config/models/eq27.yaml\nnonlinear: {enabled: false}\n"
+        "area_map: {gains: [eq27]}\n"
+        "charts:\n  fig4: [{gains: eq27, tau_b: 0.2, tau_e: 0.1}]\n"
+        "  fig5: [{gains: eq27, tau_b: 0.2, tau_e: 0.067}]\n"
+        "sway_stats: {output: cop}\n",
+        "sway_stats.output",
+    ),
+    (
         "matrix gains for the paper's model",
         "reflex_gains:\n  M: {K_P: [[1, 0], [0, 1]], K_D: [[1, 0], [0, 1]]}\n"
         "area_map:\n  gains: [M]\n",
