@@ -591,8 +591,9 @@ properties:
   sway_stats:
     description: >
       Stationary sway under noise (docs/sway.md): for every panel, maps over
-      (Kpe, Kde) of the RMS sway and mean velocity of the assisted model driven by
-      a torque noise at the ankle, the unassisted values as reference, NaN where
+      (Kpe, Kde) of the RMS sway and mean velocity of the assisted model (eq. 27,
+      or the study's model of the model section) driven by a torque noise at the
+      ankle, the unassisted values as reference, NaN where
       unstable (results/sway_stats.nc), the sway-reduction figure and
       tables/sway.csv (least RMS sway beside the design's fastest decay). The
       sway-stats command takes its defaults from here too.
@@ -627,9 +628,10 @@ properties:
             default: 0
       output:
         description: >
-          The sway signal: theta (ankle angle, rad), com (centre of mass l theta,
-          m) or cop (centre of pressure l theta - J theta''/(m g), m; band-limited
-          under white noise).
+          The sway signal: theta (ankle angle, rad; on another model its output
+          c_y), com (centre of mass l theta, m) or cop (centre of pressure
+          l theta - J theta''/(m g), m; band-limited under white noise); com and
+          cop only where the model defines them (docs/sway.md).
         enum: [theta, com, cop]
         default: theta
       band:

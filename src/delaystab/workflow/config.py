@@ -579,8 +579,8 @@ def _pairs_only(config: Mapping[str, Any], model: ModelSpec) -> None:
 def check_model_study(config: Mapping[str, Any], model: ModelSpec) -> None:
     """A study on another model than the paper's scalar path: the paper's body
     constants, no nonlinear model (the paper's body only), every gain set named
-    by the area map and the Fig. 4/5 panels of the model's form, the axes, and
-    the work limits."""
+    by the area map, the Fig. 4/5 panels and the sway maps of the model's form,
+    the axes, the work limits and a sway output the model defines."""
     label = model.file if model.name == FILE_MODEL else model.name
     for key, val in config["constants"].items():
         _number(f"constants.{key}", val)
