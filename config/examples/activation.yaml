@@ -12,14 +12,15 @@
 # config/config.yaml) on this model, and the largest tolerable exoskeleton delay
 # tau_e* of every gain set at four reflex delays. Results: results/areas.nc,
 # results/tables/areas.csv, results/tables/health.csv, results/charts/,
-# results/tau_e_max/, results/tables/tau_e_max.csv, results/figures/ (fig4,
-# fig5, fig6, fig7, tau_e_max). Compare results/tables/areas.csv and
-# results/tables/tau_e_max.csv with the default run's to see what the lag does.
+# results/tau_e_max/, results/tables/tau_e_max.csv, results/design.nc,
+# results/tables/design.csv, results/sway_stats.nc, results/tables/sway.csv,
+# results/figures/ (fig4, fig5, fig6, fig7, tau_e_max, design, design_margin,
+# sway_stats). Compare the tables with the default run's to see what the lag does
+# to the stabilizing set, tau_e*, the best gains and the sway.
 #
 # This file is merged into config/config.yaml key by key: it only holds what it
-# changes. About 10 CPU minutes, 5 minutes on two free cores (the exact regions
-# of a 3-state model cost a few CPU seconds each; the tau_e* jobs about 30 CPU
-# seconds in all).
+# changes. About 7 CPU minutes, 4 minutes on two free cores (measured: see
+# docs/model.md, "What the examples show").
 model:
   name: activation
   parameters: {tau_a: 0.04}   # s: muscle activation time constant
@@ -35,9 +36,15 @@ tau_e_max:                    # largest tolerable exoskeleton delay tau_e* of th
   gains: [P0, P1, P2, P3]
   tau_b: [0.1, 0.15, 0.2, 0.25]      # s
   scan_points: 50             # tau_e scanned on 50 points of [1 ms, 1 s] (20 ms apart)
+# The sway statistics (docs/sway.md) on this model: for every Fig. 4/5 panel
+# (those of config/config.yaml), maps over (Kpe, Kde) of the stationary sway
+# under a white torque noise at the ankle (theta: the ankle angle), the
+# unassisted reference and the least-RMS gains beside the fastest decay:
+# results/sway_stats.nc, results/tables/sway.csv, results/figures/sway_stats.
+sway_stats:
+  resolution: 41              # points per gain axis of each map (about 40-70 CPU s)
 # The nonlinear muscle model (eqs. 17-22) is the paper's body only: a study on
-# another model must switch it off. The design, the sway statistics, Fig. 2,
-# Fig. 3 and the paper's tables are not planned on this model (the run prints a
-# NOTE saying so).
+# another model must switch it off. Fig. 2, Fig. 3 and the paper's tables are
+# not planned on this model (the run prints a NOTE saying so).
 nonlinear:
   enabled: false

@@ -52,7 +52,7 @@ def test_an_example_study_runs_and_records_its_model(tmp_path, name):
         "area_map_chunk", "chart", "aggregate_areas", "aggregate_design",
         "figure_4", "figure_5", "figure_6", "figure_7", "figure_design",
         "figure_design_margin", "tau_e_max", "table_tau_e_max",
-        "figure_tau_e_max", "all",
+        "figure_tau_e_max", "sway_stats", "figure_sway_stats", "all",
     }  # fmt: skip
     assert "not planned on this model" in dry.stdout
     snakemake(wd, "-j2", *args)
@@ -73,7 +73,18 @@ def test_an_example_study_runs_and_records_its_model(tmp_path, name):
     for chart in ("fig4a", "fig5a"):
         with xr.open_dataset(results / "charts" / f"{chart}.nc") as ds:
             assert ds.attrs["model"] == name
-    for fig in ("fig4", "fig5", "fig6", "fig7", "tau_e_max"):
+    with xr.open_dataset(results / "sway_stats.nc", engine="h5netcdf") as ds:
+        assert ds.attrs["model"] == name
+        assert json.loads(ds.attrs["config_json"])["model"]["name"] == name
+        assert list(ds.panel.values) == ["fig4a", "fig5a"]
+        for v in ("rms", "mean_velocity", "unassisted_rms", "least_rms", "status"):
+            assert ds[v].attrs["long_name"], v
+        assert ds.rms.attrs["units"] == "rad"
+        assert ds.Kpe.attrs["units"] and ds.Kde.attrs["units"]
+        assert int((ds.status == 0).sum()) > 0
+        assert ds.rms.sizes["i_Kpe"] == 7
+    assert (results / "tables" / "sway.csv").stat().st_size > 0
+    for fig in ("fig4", "fig5", "fig6", "fig7", "tau_e_max", "sway_stats"):
         assert (results / "figures" / f"{fig}.png").stat().st_size > 0
     check_tau_e_max(results, name)
     with xr.open_dataset(results / "design.nc", engine="h5netcdf") as ds:

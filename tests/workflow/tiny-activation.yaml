@@ -14,6 +14,8 @@ tau_e_max:
   gains: [P3]
   tau_b: [0.2]
   scan_points: 20
+sway_stats:
+  resolution: 7
 figures:
   formats: [png]
   dpi: 60

@@ -12,6 +12,8 @@ tau_e_max:
   gains: [coupled]
   tau_b: [0.14]
   scan_points: 20
+sway_stats:
+  resolution: 7
 figures:
   formats: [png]
   dpi: 60

@@ -30,6 +30,7 @@ __all__ = [
     "ModelAggregateSpec",
     "ModelChunkSpec",
     "ModelPanelChartSpec",
+    "ModelSwayStatsSpec",
     "ModelTauEMaxSpec",
     "NonlinearSettings",
     "PanelChartSpec",
@@ -296,6 +297,16 @@ class ModelTauEMaxSpec(TauEMaxSpec):
 
     model: ModelSpec
     reflex: str
+
+
+@dataclass(frozen=True)
+class ModelSwayStatsSpec(SwayStatsSpec):
+    """The sway-statistics job of a model study: ``reflex`` is (gain set, its
+    model parameters as JSON) for every gain set the panels name, sorted by
+    name; ``pair`` of a panel is NaN for gain sets without (K̄pb, K̄db)."""
+
+    model: ModelSpec
+    reflex: tuple[tuple[str, str], ...]
 
 
 # ------------------------------------------------------------------- codec

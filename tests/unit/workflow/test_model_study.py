@@ -207,12 +207,13 @@ def test_the_paper_model_with_an_exoskeleton_inertia_runs_the_system_path():
 def test_a_model_study_plans_its_linear_products(name):
     plan = Plan(_config(EXAMPLES / f"{name}.yaml"))
     assert plan.products() == MODEL_PRODUCTS == {
-        "area_map", "panels", "design", "tau_e_max"
+        "area_map", "panels", "design", "tau_e_max", "sway_stats"
     }  # fmt: skip
     assert plan.charts == list(plan.panels)
     figures = [f.name for f in plan.figures()]
     assert set(figures) == {
-        "fig4", "fig5", "fig6", "fig7", "tau_e_max", "design", "design_margin"
+        "fig4", "fig5", "fig6", "fig7", "tau_e_max", "design", "design_margin",
+        "sway_stats",
     }  # fmt: skip
     assert plan.sway_figures == []
     given = yaml.safe_load((EXAMPLES / f"{name}.yaml").read_text())["tau_e_max"]
@@ -233,7 +234,8 @@ def test_a_model_study_plans_its_linear_products(name):
         assert te.scan_points == given["scan_points"]
         assert from_params(ModelTauEMaxSpec, to_params(te)) == te
     assert sum(Path(t).name == "design.nc" for t in targets) == 1
-    for absent in ("sway", "recovery", "table1", "fig2"):
+    assert not any("/sway/" in t for t in targets)  # the nonlinear model's sways
+    for absent in ("recovery", "table1", "fig2"):
         assert not any(absent in Path(t).name or f"/{absent}/" in t for t in targets)
     spec = plan.chunk_spec(plan.gains[0], 0)
     assert isinstance(spec, ModelChunkSpec) and spec.model.name == name
