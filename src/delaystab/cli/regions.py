@@ -55,6 +55,18 @@ def _area(args: argparse.Namespace) -> int:
             window=args.window,
             rtol=args.rtol,
         )
+    payload, text = area_payload(r)
+    emit(args, payload, text)
+    return 0
+
+
+def area_payload(r) -> tuple[dict, str]:
+    """The JSON and the text of ``area`` for a stable region ``r``: the area with
+    its error estimate, and whether every face of the arrangement was classified
+    by an argument-principle root count (``verified``; a face whose count could
+    not be decided was classified by its polished rightmost root instead, and is
+    counted in ``undetermined_faces``)."""
+    undetermined = sum(1 for n in r.unstable_roots if n < 0)
     payload = {
         "area": float(r.area),
         "error_estimate": float(r.error_estimate),
@@ -62,6 +74,9 @@ def _area(args: argparse.Namespace) -> int:
         "empty": bool(r.empty),
         "bbox": [float(b) for b in r.bbox],
         "units": AREA_UNITS,
+        "verified": undetermined == 0,
+        "faces": int(r.faces),
+        "undetermined_faces": int(undetermined),
     }
     if r.empty:
         text = f"no stable exoskeleton gains in the {r.window} window: area 0"
@@ -72,8 +87,14 @@ def _area(args: argparse.Namespace) -> int:
             f"K_pe in [{r.bbox[0]:.6g}, {r.bbox[1]:.6g}], "
             f"K_de in [{r.bbox[2]:.6g}, {r.bbox[3]:.6g}]"
         )
-    emit(args, payload, text)
-    return 0
+    if undetermined:
+        text += (
+            f"; NOT verified: {undetermined} of {r.faces} face(s) classified by "
+            "the rightmost root, their root count undecided"
+        )
+    else:
+        text += f"; all {r.faces} face(s) classified by a root count"
+    return payload, text
 
 
 def _tau_e_max(args: argparse.Namespace) -> int:

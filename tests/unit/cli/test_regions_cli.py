@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 
 import numpy as np
@@ -10,6 +11,7 @@ import shapely
 import xarray as xr
 
 from delaystab import cli
+from delaystab.cli.regions import area_payload
 from delaystab.geometry.regions import exoskeleton_region
 from delaystab.model.paper import REFLEX_POINTS
 
@@ -25,6 +27,21 @@ def test_cli_area_json(capsys):
     assert set(out) >= {"area", "error_estimate", "window"}
     assert out["window"] == "first-quadrant"
     assert out["area"] == pytest.approx(exoskeleton_region(*P0, 0.2, 0.1).area)
+
+
+def test_area_says_whether_every_face_was_counted():
+    """``verified`` is true only when no face's root count was undecided (such a
+    face is classified by its rightmost root instead, and the text says NOT
+    verified); the real region's counts are independent root counts."""
+    region = exoskeleton_region(*P0, 0.2, 0.1)
+    payload, text = area_payload(region)
+    assert payload["verified"] is True and payload["undetermined_faces"] == 0
+    assert payload["faces"] == region.faces == len(region.unstable_roots)
+    assert "NOT verified" not in text
+    undecided = dataclasses.replace(region, unstable_roots=(0, -1, 2))
+    payload, text = area_payload(undecided)
+    assert payload["verified"] is False and payload["undetermined_faces"] == 1
+    assert "NOT verified: 1 of" in text
 
 
 def test_cli_area_empty_and_plane(capsys):
