@@ -40,6 +40,7 @@ __all__ = [
     "ComboResult",
     "chunk_attrs",
     "chunk_fields",
+    "combo_result",
     "compute_chunk",
     "compute_combination",
 ]
@@ -85,7 +86,6 @@ def compute_combination(
     dde = assisted_model(Kpb_bar, Kdb_bar, tau_b, P, D, tau_e, c)
     res = rightmost(dde, modes)
     alpha = res.spectral_abscissa
-    area_grid = grid_area(kpe, kde, alpha)
     # N vs N + offset on a fixed 5 x 5 sub-grid
     idx = np.linspace(0, resolution - 1, 5).round().astype(int)
     sample = np.ix_(idx, idx)
@@ -110,24 +110,56 @@ def compute_combination(
             modes=modes,
         )
         design_seconds = time.process_time() - start
+    return combo_result(
+        tau_b,
+        tau_e,
+        region,
+        (kpe, kde, alpha, res.frequency),
+        residuals=finite_res,
+        disagreements=dis,
+        flagged_points=int(res.flagged.sum()),
+        unverified_points=int(np.count_nonzero(missed)),
+        design=optimum,
+        design_seconds=design_seconds,
+    )
+
+
+def combo_result(
+    tau_b: float,
+    tau_e: float,
+    region,
+    margin_map: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray],
+    *,
+    residuals: np.ndarray,
+    disagreements: np.ndarray,
+    flagged_points: int,
+    unverified_points: int,
+    design: DesignRecord | None,
+    design_seconds: float,
+) -> ComboResult:
+    """The :class:`ComboResult` of one combination, on either path: the exact
+    ``region``, the ``margin_map`` (K_pe axis, K_de axis, spectral abscissa and
+    frequency) with its grid area, and the health numbers (the largest of the
+    finite ``residuals`` and ``disagreements``, 0 when there are none)."""
+    kpe, kde, alpha, frequency = margin_map
     return ComboResult(
         tau_b=float(tau_b),
         tau_e=float(tau_e),
         area=float(region.area),
         area_error=float(region.error_estimate),
-        area_grid=float(area_grid),
+        area_grid=float(grid_area(kpe, kde, alpha)),
         empty=bool(region.empty),
         Kpe=kpe,
         Kde=kde,
         spectral_abscissa=alpha,
-        frequency=res.frequency,
-        max_residual=float(finite_res.max()) if finite_res.size else 0.0,
-        mode_disagreement=float(dis.max()) if dis.size else 0.0,
-        flagged_points=int(res.flagged.sum()),
-        unverified_points=int(np.count_nonzero(missed)),
+        frequency=frequency,
+        max_residual=float(residuals.max()) if residuals.size else 0.0,
+        mode_disagreement=float(disagreements.max()) if disagreements.size else 0.0,
+        flagged_points=flagged_points,
+        unverified_points=unverified_points,
         boundary=boundary_polyline(region),
         outline=region_outline(region, oriented=True),
-        design=optimum,
+        design=design,
         design_seconds=design_seconds,
     )
 

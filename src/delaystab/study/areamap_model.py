@@ -36,13 +36,12 @@ from typing import Any
 import numpy as np
 from threadpoolctl import threadpool_limits
 
-from ..geometry.grid_area import grid_area
-from ..geometry.outline import boundary_polyline, padded_window, region_outline
+from ..geometry.outline import padded_window
 from ..geometry.regions import stable_region
 from ..model.system import DelaySystem
 from ..spectrum.planemap import margin_map
 from ..spectrum.system import rightmost_system
-from .areamap import ComboResult
+from .areamap import ComboResult, combo_result
 from .design_point import DesignSettings, combination_design_system
 from .models import ModelSpec, combination_system, plane_axes
 
@@ -109,23 +108,15 @@ def compute_combination_system(
             nodes=modes,
         )
         design_seconds = time.process_time() - start
-    return ComboResult(
-        tau_b=float(tau_b),
-        tau_e=float(tau_e),
-        area=float(region.area),
-        area_error=float(region.error_estimate),
-        area_grid=float(grid_area(kpe, kde, alpha)),
-        empty=bool(region.empty),
-        Kpe=kpe,
-        Kde=kde,
-        spectral_abscissa=alpha,
-        frequency=res.frequency,
-        max_residual=float(rel.max()) if rel.size else 0.0,
-        mode_disagreement=float(dis.max()) if dis.size else 0.0,
+    return combo_result(
+        tau_b,
+        tau_e,
+        region,
+        (kpe, kde, alpha, res.frequency),
+        residuals=rel,
+        disagreements=dis,
         flagged_points=int(res.flagged.sum()),
         unverified_points=int(np.count_nonzero(~fast.verified)),
-        boundary=boundary_polyline(region),
-        outline=region_outline(region, oriented=True),
         design=optimum,
         design_seconds=design_seconds,
     )
