@@ -22,9 +22,25 @@ import xarray as xr
 from ..store.atomic import atomic_path
 from ..store.registry import label
 
-__all__ = ["CMAP", "draw_chart", "load_charts", "panel_title", "read_csv", "save"]
+__all__ = [
+    "CMAP",
+    "draw_chart",
+    "gain_set_name",
+    "load_charts",
+    "panel_title",
+    "read_csv",
+    "save",
+]
 
 CMAP = "Blues_r"
+
+
+def gain_set_name(name: str, Kpb_bar: float, Kdb_bar: float) -> str:
+    """A gain set as figures name it: ``P0 = (2.13, 0.69)``, or the name alone for
+    a set without a (K̄pb, K̄db) pair (NaN: matrices, a model file)."""
+    if np.isfinite(Kpb_bar) and np.isfinite(Kdb_bar):
+        return f"{name} = ({Kpb_bar:g}, {Kdb_bar:g})"
+    return name
 
 
 def save(fig, outputs: Sequence[str], dpi: int) -> None:

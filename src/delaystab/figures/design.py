@@ -11,6 +11,7 @@ from matplotlib.colors import Normalize
 from matplotlib.figure import Figure
 
 from ..store.registry import label
+from .common import gain_set_name
 
 __all__ = ["design", "design_margin"]
 
@@ -178,7 +179,8 @@ def design(design: str) -> Figure:
         for k, name in enumerate(names):
             kp, kd = float(ds.Kpb[k]), float(ds.Kdb[k])
             letter = _LETTERS[(3 * k + col) % 26]
-            title = f"({letter}) {name} = ({kp:g}, {kd:g}): {label(var).split(' (')[0]}"
+            what = label(var).split(" (")[0]
+            title = f"({letter}) {gain_set_name(name, kp, kd)}: {what}"
             ax = axes[k, col]
             meshes.append(_panel(ax, ds, name, var, cmap, norm, title))
             if not shared and meshes[-1] is not None:
@@ -214,7 +216,7 @@ def design_margin(design: str) -> Figure:
     meshes = []
     for k, name in enumerate(names):
         kp, kd = float(ds.Kpb[k]), float(ds.Kdb[k])
-        title = f"({_LETTERS[k % 26]}) {name} = ({kp:g}, {kd:g})"
+        title = f"({_LETTERS[k % 26]}) {gain_set_name(name, kp, kd)}"
         meshes.append(_panel(axes.flat[k], ds, name, var, cmap, norm, title))
     for ax in list(axes.flat)[len(names) :]:
         ax.set_visible(False)

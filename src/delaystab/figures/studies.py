@@ -14,7 +14,7 @@ from matplotlib.path import Path as MplPath
 from ..store.chunks import read_chunk
 from ..store.readers import locate, read_polyline
 from ..store.registry import label
-from .common import read_csv
+from .common import gain_set_name, read_csv
 
 __all__ = ["fig6", "fig7", "tau_e_max"]
 
@@ -124,9 +124,9 @@ def fig7(areas: str) -> Figure:
             cb = fig.colorbar(mesh, ax=ax)
             cb.set_label(label("log10_area"))
         kp, kd = float(ds.Kpb[k]), float(ds.Kdb[k])
-        # a gain set without (Kpb_bar, Kdb_bar) (matrices, a model file) by name
-        pair = f" = ({kp:g}, {kd:g})" if np.isfinite(kp) and np.isfinite(kd) else ""
-        ax.set_title(rf"({_LETTERS[k % 26]}) {name}{pair}", fontsize=10)
+        ax.set_title(
+            rf"({_LETTERS[k % 26]}) {gain_set_name(name, kp, kd)}", fontsize=10
+        )
         ax.set_xlabel(label("tau_b"))
         ax.set_ylabel(label("tau_e"))
         ax.set_xlim(tb[0] - 0.5 * _step(tb), tb[-1] + 0.5 * _step(tb))
