@@ -14,7 +14,6 @@ import numpy as np
 import pytest
 import xarray as xr
 import yaml
-from snakemake.utils import update_config
 
 from delaystab.geometry.regions import exoskeleton_region, stable_region
 from delaystab.geometry.tau_e_max import plane_tau_max, tau_e_max
@@ -31,7 +30,7 @@ from delaystab.study.areamap_model import compute_combination_system, plane_axes
 from delaystab.study.charts import exoskeleton_panel
 from delaystab.study.model_chart import model_panel
 from delaystab.study.models import ModelSpec, combination_system, file_sha256
-from delaystab.workflow.config import ConfigError, validate_config
+from delaystab.workflow.config import ConfigError
 from delaystab.workflow.plan import MODEL_PRODUCTS, PRODUCTS, Plan
 from delaystab.workflow.schema import load_schema
 from delaystab.workflow.specs import (
@@ -56,25 +55,10 @@ from delaystab.workflow.tasks import (
     run_tau_e_max,
 )
 
-from ...workflow.conftest import ROOT
+from .modelstudies import COUPLED, EQ27, EXAMPLES
+from .modelstudies import merged_config as _config
 
-EXAMPLES = ROOT / "config" / "examples"
-EQ27 = ROOT / "config" / "models" / "eq27.yaml"
 C = BodyConstants()
-COUPLED = {
-    "K_P": [[834.4, 154.3], [160.0, 137.8]],
-    "K_D": [[140.0, 31.0], [42.0, 26.0]],
-}
-
-
-def _config(*overlays: str | Path) -> dict:
-    """config/config.yaml with overlays (YAML text or files) merged, validated."""
-    config = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
-    for o in overlays:
-        text = o.read_text() if isinstance(o, Path) else o
-        update_config(config, yaml.safe_load(text))
-    validate_config(config)
-    return config
 
 
 def _file_overlay(path: Path) -> str:

@@ -7,18 +7,15 @@ from __future__ import annotations
 import csv
 import dataclasses
 import json
-from pathlib import Path
 
 import numpy as np
 import pytest
 import xarray as xr
-import yaml
-from snakemake.utils import update_config
 
 from delaystab.model.bodies import build_model
 from delaystab.stochastic.sway import stationary_sway_system
 from delaystab.stochastic.transfer import model_channels
-from delaystab.workflow.config import ConfigError, validate_config
+from delaystab.workflow.config import ConfigError
 from delaystab.workflow.plan import Plan
 from delaystab.workflow.specs import (
     ModelSwayStatsSpec,
@@ -28,23 +25,8 @@ from delaystab.workflow.specs import (
 )
 from delaystab.workflow.tasks.sway_stats import run_sway_stats
 
-from ...workflow.conftest import ROOT
-
-EXAMPLES = ROOT / "config" / "examples"
-EQ27 = ROOT / "config" / "models" / "eq27.yaml"
-COUPLED = {
-    "K_P": [[834.4, 154.3], [160.0, 137.8]],
-    "K_D": [[140.0, 31.0], [42.0, 26.0]],
-}
-
-
-def _config(*overlays: str | Path) -> dict:
-    config = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
-    for o in overlays:
-        text = o.read_text() if isinstance(o, Path) else o
-        update_config(config, yaml.safe_load(text))
-    validate_config(config)
-    return config
+from .modelstudies import COUPLED, EQ27, EXAMPLES
+from .modelstudies import merged_config as _config
 
 
 def test_the_default_plan_keeps_the_scalar_sway_spec():
